@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+project(vse VERSION 0.1.0 DESCRIPTION "Vehicle state estimator: robust adaptive EKF/UKF" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(VSE_BUILD_TESTS "Build the test suite" ON)
+option(VSE_BUILD_TOOLS "Build the command-line tools" ON)
+set(VSE_SANITIZERS "" CACHE STRING "Comma-separated -fsanitize= list for the whole build (e.g. address,undefined)")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings as errors for all project code (Eigen comes in as a system include).
+add_library(vse_warnings INTERFACE)
+target_compile_options(vse_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Werror -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+  -Wdouble-promotion -Wcast-align -Wimplicit-fallthrough)
+
+if(VSE_SANITIZERS)
+  add_compile_options(-fsanitize=${VSE_SANITIZERS} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${VSE_SANITIZERS})
+endif()
+
+add_subdirectory(model)
+add_subdirectory(firmware)
+add_subdirectory(hal)
+if(VSE_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+if(VSE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

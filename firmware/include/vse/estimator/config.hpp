@@ -1,0 +1,85 @@
+// Filter tunables (SI, double; each filter converts them to its scalar once, at configure time)
+// and the two presets: "default" (sane for this car and ESC-class sensors) and "paper"
+// (Prakash & Dheer's values, eq 68 and section 5).
+#pragma once
+
+#include <array>
+
+#include "vse/model/single_track_model.hpp"
+#include "vse/model/vehicle_params.hpp"
+
+namespace vse::estimator {
+
+// Floors and ceilings applied to every adapted Q and R diagonal, and ceilings for P. Why these:
+// - R floors sit below the quantisation of ordinary CAN signals (0.01 km/h, 0.01 deg/s,
+//   0.01 m/s^2 give sigma of a few 1e-3 or less), so a sensor can never be trusted beyond its
+//   resolution; R ceilings (2 m/s, 1 rad/s, 4 m/s^2 sigma) keep adaptation from switching a
+//   sensor off altogether; the paper's R0 = 0.64 lies inside them.
+// - Q floors keep every state's random walk alive (a zero Q lets P collapse and the filter stop
+//   listening); Q ceilings are a per-step change no car reaches (1 m/s, 1 rad/s, 10 kN).
+// - P ceilings: beyond them a state carries no information; they bound growth during long
+//   sensor outages without changing any realistic run.
+struct NoiseBounds {
+  std::array<double, 5> q_floor = {1e-8, 1e-9, 1e-9, 0.1, 0.1};  // per step, SI^2
+  std::array<double, 5> q_ceiling = {1.0, 1.0, 1.0, 1e8, 1e8};
+  std::array<double, 3> r_floor = {1e-6, 1e-8, 1e-6};
+  std::array<double, 3> r_ceiling = {4.0, 1.0, 16.0};
+  std::array<double, 5> p_ceiling = {1e4, 1e4, 1e2, 1e12, 1e12};
+};
+
+// Chi-square gate on the NIS. Quantiles at probability 0.999 for 1, 2, 3 degrees of freedom: a
+// consistent filter rejects one good step in a thousand. After `max_consecutive_rejections`
+// rejected steps in a row the filter assumes it is the estimate, not the sensors, that is wrong
+// and fuses ungated once (kGateOverride).
+struct GateConfig {
+  bool enabled = true;
+  std::array<double, 3> chi2 = {10.828, 13.816, 16.266};
+  int max_consecutive_rejections = 50;
+};
+
+// Scaled unscented transform (eq 33-36): lambda = alpha^2 (n + kappa) - n.
+struct UnscentedConfig {
+  double alpha = 1.0;
+  double beta = 2.0;
+  double kappa = 0.0;
+};
+
+struct FilterConfig {
+  double dt = 0.01;  // s, step period; Q is per step at this period
+  std::array<double, 5> x0 = {30.0, 0.0, 0.0, 0.0, 0.0};
+  std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};  // diagonal of P0, SI^2
+  std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};  // diagonal of Q0, per step
+  std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};             // diagonal of R0
+  double cm_forgetting = 0.997;  // b of eq 53
+  // Q/R adaptation starts after this many steps since (re)start: the first innovations carry
+  // the P0 transient (H P0 H' dwarfs R), and CM's d_0 = 1 would otherwise write it into R.
+  int adaptation_start_steps = 100;
+  NoiseBounds bounds{};
+  GateConfig gate{};
+  UnscentedConfig unscented{};
+  model::VehicleParams vehicle = model::paperVehicle();
+  model::ModelOptions model{};
+};
+
+// Default: x0 from the paper but no force guess; Q from the size of the linear-tire model's
+// error per 10 ms step (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors
+// (NOTES section 5: Vx 0.05 m/s, r 3.2e-3 rad/s, ay 0.1 m/s^2 sigma); UKF weights all positive
+// (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2).
+inline FilterConfig defaultConfig() { return FilterConfig{}; }
+
+// The paper: x0 = [30, 0.01, 0.001, 50000, 50000], Q0 = R0 = 0.64 I (eq 68), UKF alpha 0.005,
+// kappa 0.01, beta 2. The paper gives no P0; this preset uses the default one with the force
+// variances widened to the 50 kN guess. The paper has no gate, so it is off here. Its UKF weights
+// are extreme (W0m about -4e4): tests/ukf_test.cpp measures what that costs.
+inline FilterConfig paperConfig() {
+  FilterConfig c{};
+  c.x0 = {30.0, 0.01, 0.001, 50000.0, 50000.0};
+  c.p0 = {1.0, 0.25, 0.01, 2.5e9, 2.5e9};
+  c.q0 = {0.64, 0.64, 0.64, 0.64, 0.64};
+  c.r0 = {0.64, 0.64, 0.64};
+  c.gate.enabled = false;
+  c.unscented = {0.005, 2.0, 0.01};
+  return c;
+}
+
+}  // namespace vse::estimator

@@ -1,0 +1,81 @@
+// Extended Kalman filter (eq 21-25) over a static model policy, with a noise-adaptation policy:
+//   Ekf<double, SingleTrackModel, FixedNoise>          fixed Q/R baseline
+//   Ekf<double, SingleTrackModel, CovarianceMatching>  technique I  (CM-RAEKF)
+//   Ekf<double, SingleTrackModel, MaximumLikelihood>   technique II (MLP-RAEKF)
+// The covariance update is the Joseph form, P is symmetrised after predict and update.
+#pragma once
+
+#include "vse/estimator/filter_core.hpp"
+
+namespace vse::estimator {
+
+template <typename T, template <typename> class ModelT, template <typename, int, int> class AdaptT>
+class Ekf : public FilterCore<T, ModelT, AdaptT> {
+  using Core = FilterCore<T, ModelT, AdaptT>;
+
+ public:
+  using typename Core::Input;
+  using typename Core::Measurement;
+  using typename Core::Model;
+  using typename Core::Status;
+  using typename Core::GainMatrix;
+  using typename Core::GateResult;
+  using typename Core::MeasurementJacobian;
+  using typename Core::MeasurementMatrix;
+  using typename Core::MeasurementVector;
+  using typename Core::StateMatrix;
+  using typename Core::StateVector;
+  static constexpr int N = Core::N;
+  static constexpr int M = Core::M;
+
+  explicit Ekf(const FilterConfig& config = defaultConfig())
+      : Core(Model(config.vehicle, config.model), config) {}
+  Ekf(const Model& model, const FilterConfig& config) : Core(model, config) {}
+
+  // One step: predict with input u over dt, then update with the measurements present in y.
+  const Status& step(const Input& u, const Measurement& y) {
+
+    const auto ctx = this->beginStep(u);
+
+    // Predict, eq 21-22. F at the previous estimate.
+    const StateVector x_si = this->toSI(this->x_);
+    StateMatrix F = this->model_.transitionJacobian(ctx, x_si, this->dt_);
+    this->scaleTransitionJacobian(F);
+    const StateVector x_pred_si = this->model_.transition(ctx, x_si, this->dt_);
+    this->x_ = this->fromSI(x_pred_si);
+    this->P_ = F * this->P_ * F.transpose() + this->Q_;
+    symmetrize(this->P_);
+
+    // Update, eq 23-25, with the rows that are available and pass the gate.
+    const std::uint8_t available = this->availableMask(y);
+    if (available != 0) {
+      MeasurementJacobian H = this->model_.measurementJacobian(ctx, x_pred_si);
+      this->scaleMeasurementJacobian(H);
+      const MeasurementVector e = y.value - this->model_.measure(ctx, x_pred_si);
+      const MeasurementMatrix S = H * this->P_ * H.transpose() + this->R_;
+      const GateResult g = this->gate(e, S, available);
+      if (g.mask != 0) {
+        for (int i = 0; i < M; ++i) {
+          if (((g.mask >> i) & 1u) == 0) H.row(i).setZero();
+        }
+        // K' = S^-1 H P (eq 23, P symmetric), by the Cholesky factor of S.
+        Eigen::Matrix<T, M, N> Kt = H * this->P_;
+        choleskySolve(g.L, Kt);
+        const GainMatrix K = Kt.transpose();
+        this->x_ += K * g.e;  // eq 24
+        // Joseph form of eq 25: (I - K H) P (I - K H)' + K R K'.
+        StateMatrix IKH = -K * H;
+        IKH.diagonal().array() += T(1);
+        this->P_ = IKH * this->P_ * IKH.transpose() + K * this->R_ * K.transpose();
+        symmetrize(this->P_);
+        if constexpr (Core::Adaptation::kKind != AdaptationKind::kFixed) {
+          this->adapt({g.e, g.S, K, MeasurementMatrix::Identity(), g.mask});
+        }
+      }
+    }
+    this->finishStep(y);
+    return this->status_;
+  }
+};
+
+}  // namespace vse::estimator

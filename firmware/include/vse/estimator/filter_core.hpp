@@ -1,0 +1,323 @@
+// What the EKF and the UKF share: state and covariances in scaled coordinates, configuration,
+// input and measurement validation, the NIS gate, the post-step checks and resets, and the
+// status record. No virtual functions: Ekf and Ukf derive from it and call it directly.
+//
+// Scaled coordinates: the filter keeps z = x / s with s = Model::kStateScale (forces in kN), and
+// P, Q in the same units, so that float keeps precision (NOTES: the forces are about 1e4 times
+// Vy). Everything public is SI.
+//
+// Resets (kReset): when the state or P becomes non-finite, or a UKF covariance cannot be repaired,
+// the filter restarts from its configured x0, P0, Q0, R0 (Vx from the measurement of that step if
+// one is available) and the adaptation restarts; reset_count counts them so consumers can
+// de-step.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+
+#include "vse/estimator/config.hpp"
+#include "vse/estimator/linalg.hpp"
+#include "vse/estimator/noise_adaptation.hpp"
+#include "vse/estimator/status.hpp"
+
+namespace vse::estimator {
+
+template <typename T, template <typename> class ModelT, template <typename, int, int> class AdaptT>
+class FilterCore {
+ public:
+  using Scalar = T;
+  using Model = ModelT<T>;
+  static constexpr int N = Model::kStates;
+  static constexpr int M = Model::kMeasurements;
+  using StateVector = Eigen::Matrix<T, N, 1>;
+  using StateMatrix = Eigen::Matrix<T, N, N>;
+  using MeasurementVector = Eigen::Matrix<T, M, 1>;
+  using MeasurementMatrix = Eigen::Matrix<T, M, M>;
+  using MeasurementJacobian = Eigen::Matrix<T, M, N>;
+  using GainMatrix = Eigen::Matrix<T, N, M>;
+  using Input = typename Model::Input;
+  using Context = typename Model::Context;
+  using Measurement = MeasurementSample<T, M>;
+  using Status = StepStatus<T, M>;
+  using Adaptation = AdaptT<T, N, M>;
+
+  FilterCore(const Model& model, const FilterConfig& config) : model_(model) {
+    configure(config);
+  }
+
+  // Applies a configuration and resets to its initial conditions (not counted as a reset).
+  void configure(const FilterConfig& c) {
+    dt_ = T(c.dt);
+    x0_.setZero();
+    P0_.setZero();
+    Q0_.setZero();
+    R0_.setZero();
+    for (int i = 0; i < N; ++i) {
+      const double s = Model::kStateScale[i];
+      x0_(i) = T(c.x0[i] / s);
+      P0_(i, i) = T(c.p0[i] / (s * s));
+      Q0_(i, i) = T(c.q0[i] / (s * s));
+      limits_.q_floor[i] = T(c.bounds.q_floor[i] / (s * s));
+      limits_.q_ceiling[i] = T(c.bounds.q_ceiling[i] / (s * s));
+      p_ceiling_[i] = T(c.bounds.p_ceiling[i] / (s * s));
+    }
+    for (int i = 0; i < M; ++i) {
+      R0_(i, i) = T(c.r0[i]);
+      limits_.r_floor[i] = T(c.bounds.r_floor[i]);
+      limits_.r_ceiling[i] = T(c.bounds.r_ceiling[i]);
+      gate_chi2_[i] = T(c.gate.chi2[i]);
+    }
+    gate_enabled_ = c.gate.enabled;
+    max_rejections_ = c.gate.max_consecutive_rejections;
+    adaptation_start_ = static_cast<std::uint32_t>(c.adaptation_start_steps);
+    if constexpr (Adaptation::kKind == AdaptationKind::kCovarianceMatching) {
+      adaptation_.setForgetting(T(c.cm_forgetting));
+    }
+    restart(x0_);
+    status_ = Status{};
+  }
+
+  // Counted reset to the configured initial conditions.
+  void reset() {
+    restart(x0_);
+    ++status_.reset_count;
+    status_.steps_since_reset = 0;
+  }
+
+  StateVector state() const {
+    StateVector x;
+    for (int i = 0; i < N; ++i) x(i) = x_(i) * scale(i);
+    return x;
+  }
+  StateMatrix covariance() const { return toSI(P_); }
+  StateMatrix processNoise() const { return toSI(Q_); }
+  const MeasurementMatrix& measurementNoise() const { return R_; }
+  const Status& status() const { return status_; }
+  const Model& model() const { return model_; }
+  const Adaptation& adaptation() const { return adaptation_; }
+  T dt() const { return dt_; }
+
+  // Standard deviation of state i, SI.
+  T standardDeviation(int i) const {
+    using std::sqrt;
+    return sqrt(P_(i, i)) * scale(i);
+  }
+
+  // Sideslip angle beta = atan(Vy / Vx), rad; atan2 on |Vx| so that it is finite at standstill.
+  T sideslip() const {
+    using std::abs;
+    using std::atan2;
+    return atan2(x_(1) * scale(1), abs(x_(0) * scale(0)));
+  }
+
+ protected:
+  static constexpr T scale(int i) { return T(Model::kStateScale[i]); }
+
+  StateMatrix toSI(const StateMatrix& A) const {
+    StateMatrix out;
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) out(i, j) = A(i, j) * scale(i) * scale(j);
+    }
+    return out;
+  }
+
+  StateVector toSI(const StateVector& z) const {
+    StateVector x;
+    for (int i = 0; i < N; ++i) x(i) = z(i) * scale(i);
+    return x;
+  }
+
+  StateVector fromSI(const StateVector& x) const {
+    StateVector z;
+    for (int i = 0; i < N; ++i) z(i) = x(i) / scale(i);
+    return z;
+  }
+
+  // Jacobians of the model (SI) in scaled coordinates: F_z = S^-1 F S, H_z = H S.
+  void scaleTransitionJacobian(StateMatrix& F) const {
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) F(i, j) *= scale(j) / scale(i);
+    }
+  }
+  void scaleMeasurementJacobian(MeasurementJacobian& H) const {
+    for (int j = 0; j < N; ++j) H.col(j) *= scale(j);
+  }
+
+  void restart(const StateVector& x0) {
+    x_ = x0;
+    P_ = P0_;
+    Q_ = Q0_;
+    R_ = R0_;
+    adaptation_.reset();
+    last_input_.setZero();
+    mode_ = model::LateralMode::kDynamic;
+    status_.consecutive_rejections = 0;
+  }
+
+  // Starts a step: clears the per-step status, validates the input (a non-finite one is replaced
+  // by the last valid input) and evaluates the model's per-step context.
+  Context beginStep(const Input& u) {
+    status_.faults = 0;
+    status_.available = status_.fused = status_.rejected = 0;
+    status_.nis = T(0);
+    status_.nis_dof = 0;
+    for (int i = 0; i < M; ++i) {
+      status_.innovation[i] = status_.innovation_variance[i] = status_.test_ratio[i] = T(0);
+    }
+    Input used = last_input_;
+    if (u.allFinite()) {
+      used = u;
+      last_input_ = u;
+    } else {
+      status_.faults |= kInputNonFinite;
+    }
+    const Context ctx = model_.context(used, x_(0) * scale(0), mode_);
+    mode_ = ctx.mode;
+    status_.mode = ctx.mode;
+    if (ctx.mode == model::LateralMode::kKinematic) status_.faults |= kLowSpeed;
+    if (ctx.reversing) status_.faults |= kReversing;
+    if (ctx.steering_clamped) status_.faults |= kInputClamped;
+    return ctx;
+  }
+
+  std::uint8_t availableMask(const Measurement& y) {
+    std::uint8_t mask = 0;
+    for (int i = 0; i < M; ++i) {
+      if (((y.present >> i) & 1u) == 0) continue;
+      if (std::isfinite(y.value(i))) {
+        mask = static_cast<std::uint8_t>(mask | (1u << i));
+      } else {
+        status_.faults |= kMeasurementNonFinite;
+      }
+    }
+    status_.available = mask;
+    return mask;
+  }
+
+  struct GateResult {
+    std::uint8_t mask = 0;     // rows to fuse
+    MeasurementMatrix S;       // innovation covariance of those rows, identity elsewhere
+    MeasurementMatrix L;       // its Cholesky factor
+    MeasurementVector e;       // innovation of those rows, zero elsewhere
+  };
+
+  // Chi-square gate on the NIS (config.hpp GateConfig). If the joint test fails, rows whose own
+  // one-dof test fails are dropped and the rest is tested again; if no single row is to blame,
+  // or all are, the whole update is rejected.
+  GateResult gate(const MeasurementVector& e_full, const MeasurementMatrix& S_full,
+                  std::uint8_t available) {
+    for (int i = 0; i < M; ++i) {
+      if (((available >> i) & 1u) == 0) continue;
+      status_.innovation[i] = e_full(i);
+      status_.innovation_variance[i] = S_full(i, i);
+      status_.test_ratio[i] = e_full(i) * e_full(i) / (S_full(i, i) * gate_chi2_[0]);
+    }
+    GateResult g;
+    std::uint8_t mask = available;
+    bool accepted = false;
+    while (mask != 0) {
+      if (!factorise(e_full, S_full, mask, g)) return g;
+      if (!gate_enabled_ || status_.nis <= gate_chi2_[status_.nis_dof - 1]) {
+        accepted = true;
+        break;
+      }
+      std::uint8_t keep = mask;
+      for (int i = 0; i < M; ++i) {
+        if (((mask >> i) & 1u) != 0 && !(status_.test_ratio[i] <= T(1))) {
+          keep = static_cast<std::uint8_t>(keep & ~(1u << i));
+        }
+      }
+      if (keep == mask || keep == 0) break;
+      mask = keep;
+    }
+    if (!accepted) mask = 0;
+    status_.rejected = static_cast<std::uint8_t>(available & ~mask);
+    if (status_.rejected != 0) status_.faults |= kGateRejected;
+    if (mask == 0 && available != 0) {
+      if (++status_.consecutive_rejections > max_rejections_) {
+        if (!factorise(e_full, S_full, available, g)) return g;
+        mask = available;
+        status_.rejected = 0;
+        status_.faults |= kGateOverride;
+        status_.consecutive_rejections = 0;
+      }
+    } else if (mask != 0) {
+      status_.consecutive_rejections = 0;
+    }
+    g.mask = mask;
+    status_.fused = mask;
+    return g;
+  }
+
+  // Post-step checks: symmetry, P ceilings, finiteness (a non-finite state resets the filter).
+  void finishStep(const Measurement& y) {
+    symmetrize(P_);
+    if (clampDiagonal<T, N>(P_, nullptr, p_ceiling_)) status_.faults |= kCovarianceClamped;
+    if (!x_.allFinite() || !P_.allFinite()) resetAfterFault(y);
+    if (status_.fused == 0) status_.faults |= kPredictOnly;
+    ++status_.steps_since_reset;
+  }
+
+  void resetAfterFault(const Measurement& y) {
+    StateVector x0 = x0_;
+    if ((status_.available & 1u) != 0) x0(0) = y.value(0) / scale(0);
+    restart(x0);
+    ++status_.reset_count;
+    status_.steps_since_reset = 0;
+    status_.faults |= kStateNonFinite | kReset;
+  }
+
+  std::uint32_t adapt(const InnovationRecord<T, N, M>& record) {
+    if (status_.steps_since_reset < adaptation_start_) return 0;
+    const std::uint32_t f = adaptation_.adapt(record, Q_, R_, limits_);
+    status_.faults |= f;
+    return f;
+  }
+
+  Model model_;
+  Adaptation adaptation_{};
+  StateVector x_;
+  StateMatrix P_, Q_;
+  MeasurementMatrix R_;
+  StateVector x0_;
+  StateMatrix P0_, Q0_;
+  MeasurementMatrix R0_;
+  T dt_ = T(0.01);
+  NoiseLimits<T, N, M> limits_{};
+  T p_ceiling_[N] = {};
+  T gate_chi2_[M] = {};
+  bool gate_enabled_ = true;
+  int max_rejections_ = 50;
+  std::uint32_t adaptation_start_ = 0;
+  Input last_input_ = Input::Zero();
+  model::LateralMode mode_ = model::LateralMode::kDynamic;
+  Status status_{};
+
+ private:
+  // Masked innovation covariance (rows outside `mask` become identity rows), its Cholesky
+  // factor and the NIS. False (and kFactorisationFailed) if it is not positive definite.
+  bool factorise(const MeasurementVector& e_full, const MeasurementMatrix& S_full,
+                 std::uint8_t mask, GateResult& g) {
+    for (int i = 0; i < M; ++i) {
+      const bool ri = ((mask >> i) & 1u) != 0;
+      g.e(i) = ri ? e_full(i) : T(0);
+      for (int j = 0; j < M; ++j) {
+        const bool rj = ((mask >> j) & 1u) != 0;
+        g.S(i, j) = (ri && rj) ? S_full(i, j) : (i == j ? T(1) : T(0));
+      }
+    }
+    if (!cholesky(g.S, g.L)) {
+      status_.faults |= kFactorisationFailed;
+      g.mask = 0;
+      return false;
+    }
+    MeasurementVector w = g.e;
+    forwardSubstitute(g.L, w);
+    status_.nis = w.squaredNorm();
+    status_.nis_dof = static_cast<std::uint8_t>(popcount(mask));
+    return true;
+  }
+};
+
+}  // namespace vse::estimator

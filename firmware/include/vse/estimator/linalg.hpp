@@ -1,0 +1,111 @@
+// Small fixed-size linear algebra the filters need, written so that a failure is a return
+// value (never an assert) and nothing allocates.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+
+namespace vse::estimator {
+
+template <typename Derived>
+bool allFinite(const Eigen::MatrixBase<Derived>& m) {
+  return m.allFinite();
+}
+
+// A = (A + A') / 2 in place: forced symmetry after every predict and update (NOTES section 6:
+// without it the asymmetric part grows about 1.3x a step and P reaches NaN).
+template <typename T, int N>
+void symmetrize(Eigen::Matrix<T, N, N>& A) {
+  for (int i = 0; i < N; ++i) {
+    for (int j = i + 1; j < N; ++j) {
+      const T v = T(0.5) * (A(i, j) + A(j, i));
+      A(i, j) = v;
+      A(j, i) = v;
+    }
+  }
+}
+
+// Lower Cholesky factor L with A = L L'. Returns false if A is not (numerically) positive
+// definite or not finite; L is then unspecified.
+template <typename T, int N>
+bool cholesky(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
+  using std::sqrt;
+  L.setZero();
+  for (int j = 0; j < N; ++j) {
+    T d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > T(0)) || !std::isfinite(d)) return false;
+    const T ljj = sqrt(d);
+    L(j, j) = ljj;
+    const T inv = T(1) / ljj;
+    for (int i = j + 1; i < N; ++i) {
+      T s = A(i, j);
+      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      L(i, j) = s * inv;
+    }
+  }
+  return true;
+}
+
+// Solves L Y = B in place (forward substitution).
+template <typename T, int N, int K>
+void forwardSubstitute(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& B) {
+  for (int c = 0; c < K; ++c) {
+    for (int i = 0; i < N; ++i) {
+      T s = B(i, c);
+      for (int k = 0; k < i; ++k) s -= L(i, k) * B(k, c);
+      B(i, c) = s / L(i, i);
+    }
+  }
+}
+
+// Solves L' X = Y in place (back substitution).
+template <typename T, int N, int K>
+void backSubstitute(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& B) {
+  for (int c = 0; c < K; ++c) {
+    for (int i = N - 1; i >= 0; --i) {
+      T s = B(i, c);
+      for (int k = i + 1; k < N; ++k) s -= L(k, i) * B(k, c);
+      B(i, c) = s / L(i, i);
+    }
+  }
+}
+
+// Solves (L L') X = B in place.
+template <typename T, int N, int K>
+void choleskySolve(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& B) {
+  forwardSubstitute(L, B);
+  backSubstitute(L, B);
+}
+
+// Keeps a symmetric positive (semi)definite matrix inside per-diagonal bounds without losing
+// definiteness: a diagonal above its ceiling is brought down by the congruence D A D with
+// D = diag(sqrt(ceiling / A_ii)) (correlations kept), a diagonal below its floor is raised by
+// adding to it (adding a non-negative diagonal keeps definiteness). Returns true if it changed A.
+template <typename T, int N>
+bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling) {
+  using std::sqrt;
+  bool changed = false;
+  for (int i = 0; i < N; ++i) {
+    if (ceiling != nullptr && A(i, i) > ceiling[i]) {
+      const T s = sqrt(ceiling[i] / A(i, i));
+      A.row(i) *= s;
+      A.col(i) *= s;
+      A(i, i) = ceiling[i];
+      changed = true;
+    }
+    if (floor != nullptr && !(A(i, i) >= floor[i])) {
+      A(i, i) = floor[i];
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+template <typename T, int N>
+bool isPositiveDefinite(const Eigen::Matrix<T, N, N>& A) {
+  Eigen::Matrix<T, N, N> L;
+  return cholesky(A, L);
+}
+
+}  // namespace vse::estimator

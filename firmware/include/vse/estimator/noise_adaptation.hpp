@@ -1,0 +1,271 @@
+// Online adaptation of the noise covariances Q and R, as policies of the filters:
+//   FixedNoise              Q and R stay as configured (the two baselines),
+//   CovarianceMatching      Sage-Husa covariance matching with a forgetting factor, eq 52-61,
+//   MaximumLikelihood       a moving window of innovations, eq 62-67.
+//
+// All three see one InnovationRecord per fused update. The paper's formulas are evaluated in an
+// algebraically identical form that avoids the large cancellations of P+ - F P F' (the force
+// states are 1e4 times larger than Vy):
+//   P+ - F P(k-1) F' = Q - K S K'   and   H P- H' = S - R,
+// so that, with X = e e' (CM) or X = Cv (MLP, eq 62),
+//   CM   eq 54/58: R+ = R + d (X - S)            eq 55/59: Q+ = Q + d K (X - S) K'
+//   MLP  eq 63:    R+ = R + (X - S)              eq 64:    Q+ = Q + K (X - S) K'
+//   MLP-UKF, the EM form of eq 65-67, one EM iteration per step over the window:
+//        R+ = R + Gr (X - S) Gr'   with Gr = R S^-1            (E[v v' | innovations])
+//        Q+ = Q + Gq (X - S) Gq'   with Gq = Q P-^-1 K         (E[w w' | innovations])
+// The record carries the gains (Kq = K, Kr = I for all but the MLP-UKF), so one policy serves
+// both filters.
+//
+// Definiteness: a candidate is checked by Cholesky after the floors are applied.
+//   CM, when it fails, uses the paper's fault-tolerant biased forms (eq 56-57), which are
+//   positive (semi)definite by construction:
+//        R+ = (1-d) R + d (diag(e e') + H P- H'),   Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
+//   (The paper's UKF variants, eq 60-61, keep a subtraction and so guarantee nothing; both
+//   filters use eq 56-57.)
+//   MLP (the paper names no safeguard): the diagonal of the candidate, each entry raised to its
+//   floor: positive definite by construction, correlations dropped for that step.
+// Then every diagonal is kept within NoiseBounds (linalg.hpp clampDiagonal).
+// Only rows that were fused take part: R entries of rows not fused this step keep their value.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "vse/estimator/linalg.hpp"
+#include "vse/estimator/status.hpp"
+
+namespace vse::estimator {
+
+enum class AdaptationKind : std::uint8_t { kFixed, kCovarianceMatching, kMaximumLikelihood };
+
+template <typename T, int N, int M>
+struct InnovationRecord {
+  Eigen::Matrix<T, M, 1> e;   // innovation, zero in rows not fused
+  Eigen::Matrix<T, M, M> S;   // innovation covariance of fused rows (identity elsewhere)
+  Eigen::Matrix<T, N, M> Kq;  // gain to the process-noise estimate (zero columns if not fused)
+  Eigen::Matrix<T, M, M> Kr;  // gain to the measurement-noise estimate
+  std::uint8_t mask;          // fused rows
+};
+
+// Bounds in the filter's internal (scaled) coordinates.
+template <typename T, int N, int M>
+struct NoiseLimits {
+  T q_floor[N], q_ceiling[N], r_floor[M], r_ceiling[M];
+};
+
+namespace detail {
+
+template <typename T, int M>
+void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
+  for (int i = 0; i < M; ++i) {
+    for (int j = 0; j < M; ++j) {
+      if (((mask >> i) & 1u) == 0 || ((mask >> j) & 1u) == 0) A(i, j) = T(0);
+    }
+  }
+}
+
+// Copies the fused block of `candidate` into R, leaving the rest of R as it was.
+template <typename T, int M>
+void mergeFused(Eigen::Matrix<T, M, M>& R, const Eigen::Matrix<T, M, M>& candidate,
+                std::uint8_t mask) {
+  for (int i = 0; i < M; ++i) {
+    for (int j = 0; j < M; ++j) {
+      if (((mask >> i) & 1u) != 0 && ((mask >> j) & 1u) != 0) R(i, j) = candidate(i, j);
+    }
+  }
+}
+
+// Floors and ceilings, then the definiteness check. Returns false if `A` is not positive
+// definite after the floors (the caller then substitutes its fallback).
+template <typename T, int N>
+bool boundAndCheck(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling,
+                   std::uint32_t& faults) {
+  symmetrize(A);
+  if (clampDiagonal(A, floor, ceiling)) faults |= kNoiseClamped;
+  return isPositiveDefinite(A);
+}
+
+template <typename T, int N>
+Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
+  Eigen::Matrix<T, N, N> D = Eigen::Matrix<T, N, N>::Zero();
+  D.diagonal() = A.diagonal();
+  return D;
+}
+
+}  // namespace detail
+
+template <typename T, int N, int M>
+class FixedNoise {
+ public:
+  static constexpr AdaptationKind kKind = AdaptationKind::kFixed;
+  void reset() {}
+  std::uint32_t adapt(const InnovationRecord<T, N, M>&, Eigen::Matrix<T, N, N>&,
+                      Eigen::Matrix<T, M, M>&, const NoiseLimits<T, N, M>&) {
+    return 0;
+  }
+};
+
+template <typename T, int N, int M>
+class CovarianceMatching {
+ public:
+  static constexpr AdaptationKind kKind = AdaptationKind::kCovarianceMatching;
+
+  void setForgetting(T b) { b_ = b; }
+  void reset() {
+    b_pow_ = b_;
+    count_ = 0;
+  }
+  std::uint32_t count() const { return count_; }
+
+  std::uint32_t adapt(const InnovationRecord<T, N, M>& in, Eigen::Matrix<T, N, N>& Q,
+                      Eigen::Matrix<T, M, M>& R, const NoiseLimits<T, N, M>& lim) {
+    using MatM = Eigen::Matrix<T, M, M>;
+    using MatN = Eigen::Matrix<T, N, N>;
+    // Eq 53: d_k = (1 - b) / (1 - b^(k+1)); b^(k+1) kept as a running product.
+    const T d = (T(1) - b_) / (T(1) - b_pow_);
+    b_pow_ *= b_;
+    ++count_;
+
+    std::uint32_t faults = 0;
+    MatM diff = in.e * in.e.transpose() - in.S;  // X - S
+    detail::maskSymmetric(diff, in.mask);
+
+    MatM r_new = R;
+    detail::mergeFused<T, M>(r_new, R + d * in.Kr * diff * in.Kr.transpose(), in.mask);
+    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults)) {
+      // Eq 56: R+ = (1-d) R + d (diag(e e') + H P- H'), with H P- H' = S - R.
+      MatM hph = in.S - R;
+      detail::maskSymmetric(hph, in.mask);
+      MatM eet = in.e * in.e.transpose();
+      r_new = R;
+      detail::mergeFused<T, M>(r_new, (T(1) - d) * R + d * (detail::diagonalOf(eet) + hph),
+                               in.mask);
+      detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
+      faults |= kNoiseFallback;
+    }
+
+    MatN q_new = Q + d * in.Kq * diff * in.Kq.transpose();
+    if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
+      // Eq 57: Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
+      const Eigen::Matrix<T, N, 1> ke = in.Kq * in.e;
+      MatN kek = ke * ke.transpose();
+      MatM s_fused = in.S;
+      detail::maskSymmetric(s_fused, in.mask);
+      q_new = (T(1) - d) * Q + d * (detail::diagonalOf(kek) + in.Kq * s_fused * in.Kq.transpose());
+      detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
+      faults |= kNoiseFallback;
+    }
+    R = r_new;
+    Q = q_new;
+    return faults;
+  }
+
+ private:
+  T b_ = T(0.997);
+  T b_pow_ = T(0.997);
+  std::uint32_t count_ = 0;
+};
+
+// Eq 62-64 (and the EM form of eq 65-67 when the filter passes EM gains): Cv is the mean of
+// e e' over the last `Window` fused innovations, entry by entry over the steps in which both rows
+// were fused. Adaptation starts once the window is full. The running sums are recomputed from
+// the stored innovations every time the ring wraps, so rounding cannot accumulate.
+template <typename T, int N, int M, int Window>
+class MaximumLikelihoodWindow {
+ public:
+  static constexpr AdaptationKind kKind = AdaptationKind::kMaximumLikelihood;
+  static constexpr int kWindow = Window;
+
+  void reset() {
+    head_ = 0;
+    filled_ = 0;
+    sum_.setZero();
+    count_.setZero();
+  }
+  int filled() const { return filled_; }
+
+  std::uint32_t adapt(const InnovationRecord<T, N, M>& in, Eigen::Matrix<T, N, N>& Q,
+                      Eigen::Matrix<T, M, M>& R, const NoiseLimits<T, N, M>& lim) {
+    using MatM = Eigen::Matrix<T, M, M>;
+    using MatN = Eigen::Matrix<T, N, N>;
+    push(in.e, in.mask);
+    if (filled_ < Window) return 0;
+
+    MatM diff = MatM::Zero();  // Cv - S over the fused rows
+    std::uint8_t usable = in.mask;
+    for (int i = 0; i < M; ++i) {
+      for (int j = 0; j < M; ++j) {
+        if (((in.mask >> i) & 1u) == 0 || ((in.mask >> j) & 1u) == 0) continue;
+        if (count_(i, j) > T(0)) {
+          diff(i, j) = sum_(i, j) / count_(i, j) - in.S(i, j);
+        } else {
+          usable = static_cast<std::uint8_t>(usable & ~(1u << i));
+        }
+      }
+    }
+    detail::maskSymmetric(diff, usable);
+
+    std::uint32_t faults = 0;
+    MatM r_new = R;
+    detail::mergeFused<T, M>(r_new, R + in.Kr * diff * in.Kr.transpose(), usable);
+    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults)) {
+      MatM candidate = R + in.Kr * diff * in.Kr.transpose();
+      r_new = R;
+      detail::mergeFused<T, M>(r_new, detail::diagonalOf(candidate), usable);
+      detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
+      if (!isPositiveDefinite(r_new)) r_new = detail::diagonalOf(r_new);  // old R was correlated
+      detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
+      faults |= kNoiseFallback;
+    }
+
+    MatN q_new = Q + in.Kq * diff * in.Kq.transpose();
+    if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
+      q_new = detail::diagonalOf(MatN(Q + in.Kq * diff * in.Kq.transpose()));
+      detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
+      faults |= kNoiseFallback;
+    }
+    R = r_new;
+    Q = q_new;
+    return faults;
+  }
+
+ private:
+  void push(const Eigen::Matrix<T, M, 1>& e, std::uint8_t mask) {
+    if (filled_ == Window) accumulate(e_[head_], mask_[head_], T(-1));
+    e_[head_] = e;
+    mask_[head_] = mask;
+    accumulate(e, mask, T(1));
+    head_ = (head_ + 1) % Window;
+    if (filled_ < Window) ++filled_;
+    if (head_ == 0) {  // recompute from the stored window: no drift from add/subtract
+      sum_.setZero();
+      count_.setZero();
+      for (int k = 0; k < filled_; ++k) accumulate(e_[k], mask_[k], T(1));
+    }
+  }
+
+  void accumulate(const Eigen::Matrix<T, M, 1>& e, std::uint8_t mask, T sign) {
+    for (int i = 0; i < M; ++i) {
+      if (((mask >> i) & 1u) == 0) continue;
+      for (int j = 0; j < M; ++j) {
+        if (((mask >> j) & 1u) == 0) continue;
+        sum_(i, j) += sign * e(i) * e(j);
+        count_(i, j) += sign;
+      }
+    }
+  }
+
+  Eigen::Matrix<T, M, 1> e_[Window] = {};
+  std::uint8_t mask_[Window] = {};
+  Eigen::Matrix<T, M, M> sum_ = Eigen::Matrix<T, M, M>::Zero();
+  Eigen::Matrix<T, M, M> count_ = Eigen::Matrix<T, M, M>::Zero();
+  int head_ = 0;
+  int filled_ = 0;
+};
+
+// The window used by the techniques II and IV: 50 steps, 0.5 s at 100 Hz (the paper gives no N;
+// shorter windows track faster but scatter more, see tests/noise_adaptation_test.cpp).
+template <typename T, int N, int M>
+using MaximumLikelihood = MaximumLikelihoodWindow<T, N, M, 50>;
+
+}  // namespace vse::estimator

@@ -1,0 +1,59 @@
+// The six techniques of the study, as types and as a runtime enumeration.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "vse/estimator/ekf.hpp"
+#include "vse/estimator/noise_adaptation.hpp"
+#include "vse/estimator/ukf.hpp"
+#include "vse/model/single_track_model.hpp"
+
+namespace vse::estimator {
+
+template <typename T>
+using FixedEkf = Ekf<T, model::SingleTrackModel, FixedNoise>;
+template <typename T>
+using CmRaekf = Ekf<T, model::SingleTrackModel, CovarianceMatching>;  // technique I
+template <typename T>
+using MlpRaekf = Ekf<T, model::SingleTrackModel, MaximumLikelihood>;  // technique II
+template <typename T>
+using FixedUkf = Ukf<T, model::SingleTrackModel, FixedNoise>;
+template <typename T>
+using CmRaukf = Ukf<T, model::SingleTrackModel, CovarianceMatching>;  // technique III
+template <typename T>
+using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // technique IV
+
+enum class FilterKind : std::uint8_t { kEkf = 0, kUkf = 1 };
+enum class AdaptKind : std::uint8_t { kNone = 0, kCm = 1, kMlp = 2 };
+
+struct Technique {
+  FilterKind filter = FilterKind::kEkf;
+  AdaptKind adapt = AdaptKind::kMlp;
+
+  // Stable code for logs and the bus: filter * 3 + adapt (0..5).
+  constexpr std::uint8_t code() const {
+    return static_cast<std::uint8_t>(static_cast<int>(filter) * 3 + static_cast<int>(adapt));
+  }
+  constexpr std::string_view name() const {
+    constexpr std::string_view names[] = {"EKF",  "CM-RAEKF", "MLP-RAEKF",
+                                          "UKF",  "CM-RAUKF", "MLP-RAUKF"};
+    return names[code()];
+  }
+};
+
+// Calls f.template operator()<FilterType>() for the filter a runtime Technique names, so that
+// tools can select a technique at run time while every step stays statically dispatched.
+template <typename T, typename F>
+decltype(auto) withTechnique(Technique t, F&& f) {
+  if (t.filter == FilterKind::kEkf) {
+    if (t.adapt == AdaptKind::kNone) return f.template operator()<FixedEkf<T>>();
+    if (t.adapt == AdaptKind::kCm) return f.template operator()<CmRaekf<T>>();
+    return f.template operator()<MlpRaekf<T>>();
+  }
+  if (t.adapt == AdaptKind::kNone) return f.template operator()<FixedUkf<T>>();
+  if (t.adapt == AdaptKind::kCm) return f.template operator()<CmRaukf<T>>();
+  return f.template operator()<MlpRaukf<T>>();
+}
+
+}  // namespace vse::estimator

@@ -1,0 +1,179 @@
+// Unscented Kalman filter (eq 31-47) over a static model policy, with a noise-adaptation policy:
+//   Ukf<double, SingleTrackModel, FixedNoise>          fixed Q/R baseline
+//   Ukf<double, SingleTrackModel, CovarianceMatching>  technique III (CM-RAUKF, eq 58-61)
+//   Ukf<double, SingleTrackModel, MaximumLikelihood>   technique IV  (MLP-RAUKF, eq 65-67)
+//
+// Sigma points are redrawn from P- after Q is added (NOTES section 6: a filter that propagates
+// the first set through h ignores Q in its update). Means and covariances are accumulated as
+// deviations from the central point, which is algebraically the same as eq 39-44 but does not
+// lose digits to the huge cancelling weights of small alpha (the paper's alpha = 0.005 gives
+// W0m of about -4e4). The covariance update is eq 47 with the sign corrected,
+// P = P- - K S K'; P is symmetrised after predict and update, and a P that fails its Cholesky
+// factorisation gets a small diagonal jitter (kCovarianceRepaired) or, failing that, a reset.
+#pragma once
+
+#include <cmath>
+
+#include "vse/estimator/filter_core.hpp"
+
+namespace vse::estimator {
+
+template <typename T, template <typename> class ModelT, template <typename, int, int> class AdaptT>
+class Ukf : public FilterCore<T, ModelT, AdaptT> {
+  using Core = FilterCore<T, ModelT, AdaptT>;
+
+ public:
+  using typename Core::Input;
+  using typename Core::Measurement;
+  using typename Core::Model;
+  using typename Core::Status;
+  using typename Core::GainMatrix;
+  using typename Core::GateResult;
+  using typename Core::MeasurementJacobian;
+  using typename Core::MeasurementMatrix;
+  using typename Core::MeasurementVector;
+  using typename Core::StateMatrix;
+  using typename Core::StateVector;
+  static constexpr int N = Core::N;
+  static constexpr int M = Core::M;
+  static constexpr int kSigmaPoints = 2 * N + 1;
+
+  explicit Ukf(const FilterConfig& config = defaultConfig())
+      : Core(Model(config.vehicle, config.model), config) {
+    configureWeights(config.unscented);
+  }
+  Ukf(const Model& model, const FilterConfig& config) : Core(model, config) {
+    configureWeights(config.unscented);
+  }
+
+  void configure(const FilterConfig& config) {
+    Core::configure(config);
+    configureWeights(config.unscented);
+  }
+
+  T weightMean0() const { return wm0_; }
+  T weightCovariance0() const { return wc0_; }
+  T weight() const { return wi_; }
+
+  const Status& step(const Input& u, const Measurement& y) {
+
+    const auto ctx = this->beginStep(u);
+
+    // Sigma points of the posterior (eq 33, 37), propagated through f (eq 38).
+    StateMatrix L;
+    if (!factorCovariance(L, y)) return this->status_;
+    StateVector chi[kSigmaPoints];
+    chi[0] = propagate(ctx, this->x_);
+    for (int i = 0; i < N; ++i) {
+      chi[1 + i] = propagate(ctx, this->x_ + gamma_ * L.col(i));
+      chi[1 + N + i] = propagate(ctx, this->x_ - gamma_ * L.col(i));
+    }
+    // Eq 39-40.
+    StateVector mean_dev = StateVector::Zero();
+    for (int i = 1; i < kSigmaPoints; ++i) mean_dev += wi_ * (chi[i] - chi[0]);
+    const StateVector x_pred = chi[0] + mean_dev;
+    StateMatrix P = wc0_ * mean_dev * mean_dev.transpose();
+    for (int i = 1; i < kSigmaPoints; ++i) {
+      const StateVector d = chi[i] - x_pred;
+      P += wi_ * d * d.transpose();
+    }
+    this->x_ = x_pred;
+    this->P_ = P + this->Q_;
+    symmetrize(this->P_);
+
+    const std::uint8_t available = this->availableMask(y);
+    if (available != 0) {
+      // Redraw around the prediction, so the update sees Q; through h (eq 41).
+      if (!factorCovariance(L, y)) return this->status_;
+      StateVector sigma[kSigmaPoints];
+      MeasurementVector gam[kSigmaPoints];
+      sigma[0] = this->x_;
+      for (int i = 0; i < N; ++i) {
+        sigma[1 + i] = this->x_ + gamma_ * L.col(i);
+        sigma[1 + N + i] = this->x_ - gamma_ * L.col(i);
+      }
+      for (int i = 0; i < kSigmaPoints; ++i) {
+        gam[i] = this->model_.measure(ctx, this->toSI(sigma[i]));
+      }
+      // Eq 42-44.
+      MeasurementVector y_dev = MeasurementVector::Zero();
+      for (int i = 1; i < kSigmaPoints; ++i) y_dev += wi_ * (gam[i] - gam[0]);
+      const MeasurementVector y_pred = gam[0] + y_dev;
+      MeasurementMatrix S = wc0_ * y_dev * y_dev.transpose() + this->R_;
+      GainMatrix Pxy = GainMatrix::Zero();  // the central point adds nothing: sigma[0] = x-
+      for (int i = 1; i < kSigmaPoints; ++i) {
+        const MeasurementVector dy = gam[i] - y_pred;
+        S += wi_ * dy * dy.transpose();
+        Pxy += wi_ * (sigma[i] - this->x_) * dy.transpose();
+      }
+      const MeasurementVector e = y.value - y_pred;
+      const GateResult g = this->gate(e, S, available);
+      if (g.mask != 0) {
+        for (int i = 0; i < M; ++i) {
+          if (((g.mask >> i) & 1u) == 0) Pxy.col(i).setZero();
+        }
+        // Eq 45: K = Pxy S^-1, as K' = S^-1 Pxy'.
+        Eigen::Matrix<T, M, N> Kt = Pxy.transpose();
+        choleskySolve(g.L, Kt);
+        const GainMatrix K = Kt.transpose();
+        this->x_ += K * g.e;                                   // eq 46
+        const StateMatrix P_prior = this->P_;
+        this->P_ = P_prior - K * g.S * K.transpose();          // eq 47 (sign corrected)
+        symmetrize(this->P_);
+        adaptAfterUpdate(g, K, L);
+      }
+    }
+    this->finishStep(y);
+    return this->status_;
+  }
+
+ private:
+  StateVector propagate(const typename Model::Context& ctx,
+                                       const StateVector& z) const {
+    return this->fromSI(this->model_.transition(ctx, this->toSI(z), this->dt_));
+  }
+
+  // Cholesky factor of P; on failure adds a jitter of 1e-9 of P0's diagonal and tries again,
+  // then resets the filter (the step ends there, reported by kReset).
+  bool factorCovariance(StateMatrix& L, const Measurement& y) {
+    if (cholesky(this->P_, L)) return true;
+    this->status_.faults |= kCovarianceRepaired;
+    symmetrize(this->P_);
+    this->P_.diagonal() += T(1e-9) * this->P0_.diagonal();
+    if (cholesky(this->P_, L)) return true;
+    this->resetAfterFault(y);
+    this->status_.faults |= kPredictOnly;
+    return false;
+  }
+
+  // CM: Kq = K, Kr = I (eq 58-61 reduce to the EKF form, noise_adaptation.hpp).
+  // MLP: the EM gains Gq = Q P-^-1 K and Gr = R S^-1 (eq 65-67, one EM iteration a step).
+  void adaptAfterUpdate(const GateResult& g, const GainMatrix& K,
+                        const StateMatrix& L_prior) {
+    if constexpr (Core::Adaptation::kKind == AdaptationKind::kCovarianceMatching) {
+      this->adapt({g.e, g.S, K, MeasurementMatrix::Identity(), g.mask});
+    } else if constexpr (Core::Adaptation::kKind == AdaptationKind::kMaximumLikelihood) {
+      GainMatrix X = K;  // P-^-1 K
+      choleskySolve(L_prior, X);
+      const GainMatrix Gq = this->Q_ * X;
+      MeasurementMatrix Rm = this->R_;
+      detail::maskSymmetric(Rm, g.mask);
+      MeasurementMatrix Y = Rm;  // S^-1 Rm, so Gr = Y' = Rm S^-1
+      choleskySolve(g.L, Y);
+      this->adapt({g.e, g.S, Gq, Y.transpose(), g.mask});
+    }
+  }
+
+  void configureWeights(const UnscentedConfig& u) {
+    const double n = N;
+    const double lambda = u.alpha * u.alpha * (n + u.kappa) - n;
+    wm0_ = T(lambda / (n + lambda));
+    wc0_ = T(lambda / (n + lambda) + 1.0 - u.alpha * u.alpha + u.beta);
+    wi_ = T(1.0 / (2.0 * (n + lambda)));
+    gamma_ = T(std::sqrt(n + lambda));
+  }
+
+  T wm0_ = T(0), wc0_ = T(2), wi_ = T(0.1), gamma_ = T(2.2360679774997896964);
+};
+
+}  // namespace vse::estimator

@@ -1,0 +1,249 @@
+// The estimator's process and measurement model: the paper's 3-DOF nonlinear single-track
+// model with linear tires and load transfer.
+//
+//   state       x = [Vx, Vy, r, Fxf, Fxr]   (m/s, m/s, rad/s, N, N)
+//   input       u = [delta, ax]             (road-wheel angle rad, m/s^2)
+//   measurement y = [Vx, r, ay]             (m/s, rad/s, m/s^2)
+//
+// Continuous dynamics g(x, u) (eq 14), explicit Euler x+ = x + g dt (eq 26-27), measurement
+// h(x, u) (eq 16/28), and their analytic Jacobians (derived here, not taken from the paper's
+// appendix, which has typos; tests/model_jacobian_test.cpp checks them against finite differences
+// and automatic differentiation). Templated on the scalar so that float, double and
+// Eigen::AutoDiffScalar all instantiate it.
+//
+// Low speed. The tire slip angles divide by Vx. Below `low_speed_threshold` (and whenever Vx < 0,
+// reversing) the model switches to a kinematic single-track form: the lateral states relax with
+// time constant tau to their kinematic values Vy = Vx lr tan(delta)/L, r = Vx tan(delta)/L, the
+// lateral tire forces leave the Vx equation, and ay is predicted as Vx r. Nothing divides by Vx
+// there, so Vx = 0 and Vx < 0 are finite. The switch back needs Vx above threshold + hysteresis.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+
+#include "vse/model/tire.hpp"
+#include "vse/model/vehicle_params.hpp"
+
+namespace vse::model {
+
+enum class LateralMode : std::uint8_t { kDynamic = 0, kKinematic = 1 };
+
+struct ModelOptions {
+  double low_speed_threshold = 3.0;   // m/s: below it, kinematic mode (see file comment)
+  double low_speed_hysteresis = 0.5;  // m/s: back to dynamic above threshold + this
+  double kinematic_time_constant = 0.1;  // s: relaxation of Vy, r to their kinematic values
+  double max_steering_angle = 1.0;    // rad road wheel: inputs beyond it are clamped
+  // Guard for sigma points or linearisation points that dip below the threshold while the mean
+  // is in dynamic mode: slip angles divide by max(Vx, this), never by less.
+  double min_divisor_speed = 0.5;     // m/s
+};
+
+template <typename T>
+class SingleTrackModel {
+ public:
+  static constexpr int kStates = 5;
+  static constexpr int kMeasurements = 3;
+  static constexpr int kInputs = 2;
+  enum StateIndex { kVx = 0, kVy = 1, kYawRate = 2, kFxf = 3, kFxr = 4 };
+  enum MeasurementIndex { kMeasVx = 0, kMeasYawRate = 1, kMeasAy = 2 };
+  enum InputIndex { kSteer = 0, kAx = 1 };
+
+  // The filter keeps forces in kN internally so that all states have comparable magnitude
+  // (matters for the float build); the model itself is SI.
+  static constexpr double kStateScale[kStates] = {1.0, 1.0, 1.0, 1000.0, 1000.0};
+
+  using Scalar = T;
+  using State = Eigen::Matrix<T, kStates, 1>;
+  using StateMatrix = Eigen::Matrix<T, kStates, kStates>;
+  using Measurement = Eigen::Matrix<T, kMeasurements, 1>;
+  using MeasurementMatrix = Eigen::Matrix<T, kMeasurements, kStates>;
+  using Input = Eigen::Matrix<T, kInputs, 1>;
+
+  // Everything that depends on the input only: computed once a step and shared by f, F, h, H
+  // (and by every sigma point of the UKF).
+  struct Context {
+    T delta;  // road-wheel angle after clamping, rad
+    T sin_delta, cos_delta, tan_delta;
+    T cf, cr;  // axle cornering stiffness at the current load transfer, N/rad
+    LateralMode mode;
+    bool reversing;
+    bool steering_clamped;
+  };
+
+  SingleTrackModel() : SingleTrackModel(paperVehicle(), ModelOptions{}) {}
+  SingleTrackModel(const VehicleParams& vehicle, const ModelOptions& options)
+      : vehicle_(vehicle),
+        options_(options),
+        inv_m_(T(1.0 / vehicle.mass)),
+        inv_iz_(T(1.0 / vehicle.yaw_inertia)),
+        lf_(T(vehicle.lf)),
+        lr_(T(vehicle.lr)),
+        inv_l_(T(1.0 / vehicle.wheelbase())),
+        inv_tau_(T(1.0 / options.kinematic_time_constant)),
+        v_low_(T(options.low_speed_threshold)),
+        v_hyst_(T(options.low_speed_hysteresis)),
+        v_div_(T(options.min_divisor_speed)),
+        max_steer_(T(options.max_steering_angle)) {}
+
+  const VehicleParams& vehicle() const { return vehicle_; }
+  const ModelOptions& options() const { return options_; }
+
+  // vx is the current estimate of Vx; previous is last step's mode (for the hysteresis).
+  Context context(const Input& u, const T& vx, LateralMode previous) const {
+    using std::cos;
+    using std::sin;
+    using std::tan;
+    Context c{};
+    T delta = u(kSteer);
+    c.steering_clamped = false;
+    if (delta > max_steer_) {
+      delta = max_steer_;
+      c.steering_clamped = true;
+    } else if (delta < -max_steer_) {
+      delta = -max_steer_;
+      c.steering_clamped = true;
+    }
+    c.delta = delta;
+    c.sin_delta = sin(delta);
+    c.cos_delta = cos(delta);
+    c.tan_delta = tan(delta);
+    const AxleLoads<T> fz = axleLoads<T>(vehicle_, u(kAx));
+    c.cf = axleCorneringStiffness<T>(vehicle_, fz.front, true);
+    c.cr = axleCorneringStiffness<T>(vehicle_, fz.rear, false);
+    if (previous == LateralMode::kDynamic) {
+      c.mode = (vx < v_low_) ? LateralMode::kKinematic : LateralMode::kDynamic;
+    } else {
+      c.mode = (vx > v_low_ + v_hyst_) ? LateralMode::kDynamic : LateralMode::kKinematic;
+    }
+    c.reversing = vx < T(0);
+    return c;
+  }
+
+  // Lateral tire forces of the dynamic mode (eq 10-12, slip angles to first order in 1/Vx)
+  // and their gradients with respect to [Vx, Vy, r].
+  struct LateralForces {
+    T fyf, fyr;
+    T dfyf[3], dfyr[3];
+  };
+
+  LateralForces lateralForces(const Context& c, const State& x) const {
+    const T vx = x(kVx) > v_div_ ? x(kVx) : v_div_;
+    const bool vx_active = x(kVx) > v_div_;  // d(max(Vx, v))/dVx
+    const T iv = T(1) / vx;
+    const T front_lateral = x(kVy) + lf_ * x(kYawRate);  // lateral velocity of the front axle
+    const T rear_lateral = x(kVy) - lr_ * x(kYawRate);
+    const T alpha_f = c.delta - front_lateral * iv;
+    const T alpha_r = -rear_lateral * iv;
+    LateralForces f{};
+    f.fyf = c.cf * alpha_f;
+    f.fyr = c.cr * alpha_r;
+    const T iv2 = vx_active ? iv * iv : T(0);
+    f.dfyf[0] = c.cf * front_lateral * iv2;
+    f.dfyf[1] = -c.cf * iv;
+    f.dfyf[2] = -c.cf * lf_ * iv;
+    f.dfyr[0] = c.cr * rear_lateral * iv2;
+    f.dfyr[1] = -c.cr * iv;
+    f.dfyr[2] = c.cr * lr_ * iv;
+    return f;
+  }
+
+  // g(x, u), eq 14 (dynamic) or the kinematic form (file comment).
+  State derivative(const Context& c, const State& x) const {
+    State g;
+    const T vx = x(kVx), vy = x(kVy), r = x(kYawRate), fxf = x(kFxf), fxr = x(kFxr);
+    if (c.mode == LateralMode::kDynamic) {
+      const LateralForces f = lateralForces(c, x);
+      g(kVx) = vy * r + (fxf * c.cos_delta + fxr - f.fyf * c.sin_delta) * inv_m_;
+      g(kVy) = -vx * r + (fxf * c.sin_delta + f.fyf * c.cos_delta + f.fyr) * inv_m_;
+      g(kYawRate) = (lf_ * (f.fyf * c.cos_delta + fxf * c.sin_delta) - lr_ * f.fyr) * inv_iz_;
+    } else {
+      g(kVx) = vy * r + (fxf * c.cos_delta + fxr) * inv_m_;
+      g(kVy) = (vx * lr_ * c.tan_delta * inv_l_ - vy) * inv_tau_;
+      g(kYawRate) = (vx * c.tan_delta * inv_l_ - r) * inv_tau_;
+    }
+    g(kFxf) = T(0);  // random walk
+    g(kFxr) = T(0);
+    return g;
+  }
+
+  // dg/dx.
+  StateMatrix derivativeJacobian(const Context& c, const State& x) const {
+    StateMatrix J = StateMatrix::Zero();
+    const T vx = x(kVx), vy = x(kVy), r = x(kYawRate);
+    if (c.mode == LateralMode::kDynamic) {
+      const LateralForces f = lateralForces(c, x);
+      for (int j = 0; j < 3; ++j) {
+        J(kVx, j) = -c.sin_delta * f.dfyf[j] * inv_m_;
+        J(kVy, j) = (c.cos_delta * f.dfyf[j] + f.dfyr[j]) * inv_m_;
+        J(kYawRate, j) = (lf_ * c.cos_delta * f.dfyf[j] - lr_ * f.dfyr[j]) * inv_iz_;
+      }
+      J(kVx, kVy) += r;
+      J(kVx, kYawRate) += vy;
+      J(kVy, kVx) += -r;
+      J(kVy, kYawRate) += -vx;
+      J(kVy, kFxf) = c.sin_delta * inv_m_;
+      J(kYawRate, kFxf) = lf_ * c.sin_delta * inv_iz_;
+    } else {
+      J(kVx, kVy) = r;
+      J(kVx, kYawRate) = vy;
+      J(kVy, kVx) = lr_ * c.tan_delta * inv_l_ * inv_tau_;
+      J(kVy, kVy) = -inv_tau_;
+      J(kYawRate, kVx) = c.tan_delta * inv_l_ * inv_tau_;
+      J(kYawRate, kYawRate) = -inv_tau_;
+    }
+    J(kVx, kFxf) = c.cos_delta * inv_m_;
+    J(kVx, kFxr) = inv_m_;
+    return J;
+  }
+
+  // f(x, u) = x + g(x, u) dt (eq 26-27).
+  State transition(const Context& c, const State& x, const T& dt) const {
+    return x + derivative(c, x) * dt;
+  }
+
+  // F = I + dg/dx dt.
+  StateMatrix transitionJacobian(const Context& c, const State& x, const T& dt) const {
+    StateMatrix F = derivativeJacobian(c, x) * dt;
+    F.diagonal().array() += T(1);
+    return F;
+  }
+
+  // h(x, u), eq 16/28.
+  Measurement measure(const Context& c, const State& x) const {
+    Measurement y;
+    y(kMeasVx) = x(kVx);
+    y(kMeasYawRate) = x(kYawRate);
+    y(kMeasAy) = lateralAcceleration(c, x);
+    return y;
+  }
+
+  MeasurementMatrix measurementJacobian(const Context& c, const State& x) const {
+    MeasurementMatrix H = MeasurementMatrix::Zero();
+    H(kMeasVx, kVx) = T(1);
+    H(kMeasYawRate, kYawRate) = T(1);
+    if (c.mode == LateralMode::kDynamic) {
+      const LateralForces f = lateralForces(c, x);
+      for (int j = 0; j < 3; ++j) H(kMeasAy, j) = (c.cos_delta * f.dfyf[j] + f.dfyr[j]) * inv_m_;
+      H(kMeasAy, kFxf) = c.sin_delta * inv_m_;
+    } else {
+      H(kMeasAy, kVx) = x(kYawRate);
+      H(kMeasAy, kYawRate) = x(kVx);
+    }
+    return H;
+  }
+
+  // ay = (Fxf sin d + Fyf cos d + Fyr) / m (eq 16); kinematic mode: Vx r.
+  T lateralAcceleration(const Context& c, const State& x) const {
+    if (c.mode == LateralMode::kKinematic) return x(kVx) * x(kYawRate);
+    const LateralForces f = lateralForces(c, x);
+    return (x(kFxf) * c.sin_delta + f.fyf * c.cos_delta + f.fyr) * inv_m_;
+  }
+
+ private:
+  VehicleParams vehicle_;
+  ModelOptions options_;
+  T inv_m_, inv_iz_, lf_, lr_, inv_l_, inv_tau_, v_low_, v_hyst_, v_div_, max_steer_;
+};
+
+}  // namespace vse::model

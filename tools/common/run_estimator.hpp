@@ -1,0 +1,82 @@
+// Runs one estimator technique over a sensor log: the loop vse-estimate, the tests and the
+// evaluation share.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sensor_log.hpp"
+#include "vse/estimator/techniques.hpp"
+
+namespace vse::tools {
+
+struct EstimateRow {
+  double t = 0.0;
+  double x[5] = {};   // vx, vy, r, fxf, fxr (SI)
+  double beta = 0.0;  // rad
+  double sd[5] = {};  // one-sigma of x
+  double nis = 0.0;
+  std::uint32_t faults = 0;
+  std::uint8_t fused = 0;
+  std::uint8_t rejected = 0;
+  std::uint32_t reset_count = 0;
+};
+
+// Mean sample period of the log, s (0 if it has fewer than two rows).
+inline double meanPeriod(const SensorLog& log) {
+  if (log.rows.size() < 2) return 0.0;
+  return (log.rows.back().t - log.rows.front().t) / static_cast<double>(log.rows.size() - 1);
+}
+
+// The configured x0 with Vx replaced by the log's first Vx sample, if it has one.
+inline estimator::FilterConfig withInitialSpeed(estimator::FilterConfig config,
+                                                const SensorLog& log) {
+  for (const SensorRow& row : log.rows) {
+    if ((row.present & 1u) != 0 && std::isfinite(row.meas[0])) {
+      config.x0[0] = row.meas[0];
+      break;
+    }
+  }
+  return config;
+}
+
+template <typename Filter>
+std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::FilterConfig& config) {
+  using T = typename Filter::Scalar;
+  Filter filter(config);
+  std::vector<EstimateRow> out;
+  out.reserve(log.rows.size());
+  for (const SensorRow& row : log.rows) {
+    const typename Filter::Input u(static_cast<T>(row.delta), static_cast<T>(row.ax));
+    typename Filter::Measurement y;
+    for (int i = 0; i < 3; ++i) y.value(i) = static_cast<T>(row.meas[i]);
+    y.present = static_cast<std::uint8_t>(row.present);
+    const auto& status = filter.step(u, y);
+    EstimateRow e;
+    e.t = row.t;
+    const auto x = filter.state();
+    for (int i = 0; i < 5; ++i) {
+      e.x[i] = static_cast<double>(x(i));
+      e.sd[i] = static_cast<double>(filter.standardDeviation(i));
+    }
+    e.beta = static_cast<double>(filter.sideslip());
+    e.nis = static_cast<double>(status.nis);
+    e.faults = status.faults;
+    e.fused = status.fused;
+    e.rejected = status.rejected;
+    e.reset_count = status.reset_count;
+    out.push_back(e);
+  }
+  return out;
+}
+
+// Runtime selection of technique and scalar type.
+inline std::vector<EstimateRow> runTechnique(estimator::Technique technique, bool single_precision,
+                                             const SensorLog& log,
+                                             const estimator::FilterConfig& config) {
+  auto run = [&]<typename Filter>() { return runFilter<Filter>(log, config); };
+  if (single_precision) return estimator::withTechnique<float>(technique, run);
+  return estimator::withTechnique<double>(technique, run);
+}
+
+}  // namespace vse::tools

@@ -1,0 +1,227 @@
+// vse-estimate: runs one of the six estimator techniques over a sensor log (CSV) and writes the
+// estimates (CSV). See --help.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "run_estimator.hpp"
+#include "sensor_log.hpp"
+#include "vehicle_loader.hpp"
+#include "vse/estimator/config.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: vse-estimate [options] [INPUT]
+
+Runs a vehicle state estimator over a sensor log and writes the estimates.
+
+Input CSV (header required, extra columns ignored, an empty cell = no sample):
+  t,delta,ax,vx,r,ay      s, road-wheel angle rad, m/s^2, m/s, rad/s, m/s^2 (left turn +)
+Output CSV:
+  t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,nis,status
+  (SI units; sd_* one-sigma; nis of the fused rows; status = fault bits, docs/estimator.md)
+
+Options:
+  --input FILE       sensor log (default: standard input; a single positional argument too)
+  --output FILE      estimates (default: standard output)
+  --filter ekf|ukf   filter (default: ekf)
+  --adapt none|cm|mlp  noise adaptation (default: mlp, the paper's technique II with ekf)
+  --scalar float|double  arithmetic (default: double)
+  --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF weights)
+  --vehicle FILE     vehicle description (key = value; default: the paper's car)
+  --dt SECONDS       step period (default: the log's mean sample period)
+  --quiet            no summary on standard error
+  --help             this text
+
+The initial Vx is the log's first Vx sample. A summary (technique, rows, fused and rejected
+measurements, resets, and RMSE against beta_true/r_true columns if the log has them) goes to
+standard error.
+)";
+
+struct Options {
+  std::string input = "-";
+  std::string output = "-";
+  vse::estimator::Technique technique{};
+  bool single_precision = false;
+  bool paper_preset = false;
+  std::string vehicle;
+  double dt = 0.0;
+  bool quiet = false;
+};
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "vse-estimate: %s\n", message.c_str());
+  return 2;
+}
+
+// Returns -1 to continue, otherwise the exit code.
+int parseArgs(int argc, char** argv, Options& o) {
+  bool positional_seen = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](std::string& out) {
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else if (a == "--input" || a == "--output" || a == "--filter" || a == "--adapt" ||
+               a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt") {
+      if (!value(v)) return fail(a + " needs a value (see --help)");
+      if (a == "--input") {
+        o.input = v;
+      } else if (a == "--output") {
+        o.output = v;
+      } else if (a == "--vehicle") {
+        o.vehicle = v;
+      } else if (a == "--filter") {
+        if (v == "ekf") {
+          o.technique.filter = vse::estimator::FilterKind::kEkf;
+        } else if (v == "ukf") {
+          o.technique.filter = vse::estimator::FilterKind::kUkf;
+        } else {
+          return fail("--filter must be ekf or ukf, not '" + v + "'");
+        }
+      } else if (a == "--adapt") {
+        if (v == "none") {
+          o.technique.adapt = vse::estimator::AdaptKind::kNone;
+        } else if (v == "cm") {
+          o.technique.adapt = vse::estimator::AdaptKind::kCm;
+        } else if (v == "mlp") {
+          o.technique.adapt = vse::estimator::AdaptKind::kMlp;
+        } else {
+          return fail("--adapt must be none, cm or mlp, not '" + v + "'");
+        }
+      } else if (a == "--scalar") {
+        if (v != "float" && v != "double") return fail("--scalar must be float or double");
+        o.single_precision = (v == "float");
+      } else if (a == "--preset") {
+        if (v != "default" && v != "paper") return fail("--preset must be default or paper");
+        o.paper_preset = (v == "paper");
+      } else if (a == "--dt") {
+        char* end = nullptr;
+        o.dt = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || !(o.dt > 0.0) || !std::isfinite(o.dt)) {
+          return fail("--dt must be a positive number of seconds");
+        }
+      }
+    } else if (!a.empty() && a[0] == '-' && a != "-") {
+      return fail("unknown option '" + a + "' (see --help)");
+    } else {
+      if (positional_seen) return fail("only one input file may be given");
+      positional_seen = true;
+      o.input = a;
+    }
+  }
+  return -1;
+}
+
+void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& rows,
+                    bool single_precision) {
+  // Enough digits to round-trip the scalar type, so the golden test sees every bit.
+  const char* num = single_precision ? "%.9g" : "%.17g";
+  std::fputs("t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,nis,status\n", out);
+  for (const auto& e : rows) {
+    std::fprintf(out, "%.6f", e.t);
+    const double* values[] = {&e.x[0], &e.x[1], &e.x[2], &e.x[3], &e.x[4], &e.beta,
+                              &e.sd[0], &e.sd[1], &e.sd[2], &e.sd[3], &e.sd[4], &e.nis};
+    for (const double* v : values) {
+      std::fputc(',', out);
+      std::fprintf(out, num, *v);
+    }
+    std::fprintf(out, ",%u\n", static_cast<unsigned>(e.faults));
+  }
+}
+
+void printSummary(const Options& o, const vse::tools::SensorLog& log, double dt,
+                  const std::vector<vse::tools::EstimateRow>& rows) {
+  long fused[3] = {0, 0, 0}, rejected[3] = {0, 0, 0};
+  long predict_only = 0;
+  std::uint32_t resets = rows.empty() ? 0 : rows.back().reset_count;
+  double max_nis = 0.0, sum_nis = 0.0;
+  long nis_count = 0;
+  for (const auto& e : rows) {
+    for (int i = 0; i < 3; ++i) {
+      fused[i] += (e.fused >> i) & 1u;
+      rejected[i] += (e.rejected >> i) & 1u;
+    }
+    if (e.fused == 0) ++predict_only;
+    if (e.fused != 0) {
+      sum_nis += e.nis;
+      ++nis_count;
+      if (e.nis > max_nis) max_nis = e.nis;
+    }
+  }
+  std::fprintf(stderr, "vse-estimate: %s (%s, preset %s), %zu rows, dt %.4f s\n",
+               std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
+               o.paper_preset ? "paper" : "default", rows.size(), dt);
+  std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
+  std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
+               rejected[2]);
+  std::fprintf(stderr, "  predict-only steps %ld, resets %u, mean NIS %.3f, max NIS %.3f\n",
+               predict_only, resets, nis_count ? sum_nis / static_cast<double>(nis_count) : 0.0,
+               max_nis);
+  const int beta_col = log.extraColumn("beta_true");
+  const int r_col = log.extraColumn("r_true");
+  if (beta_col >= 0 && r_col >= 0 && !rows.empty()) {
+    double sb = 0.0, sr = 0.0;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const double db = rows[k].beta - log.rows[k].extra[static_cast<std::size_t>(beta_col)];
+      const double dr = rows[k].x[2] - log.rows[k].extra[static_cast<std::size_t>(r_col)];
+      sb += db * db;
+      sr += dr * dr;
+    }
+    const double n = static_cast<double>(rows.size());
+    std::fprintf(stderr, "  against the log's truth: beta RMSE %.3e rad, r RMSE %.3e rad/s\n",
+                 std::sqrt(sb / n), std::sqrt(sr / n));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int rc = parseArgs(argc, argv, o); rc >= 0) return rc;
+
+  vse::estimator::FilterConfig config =
+      o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
+  if (!o.vehicle.empty()) {
+    std::string error;
+    if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);
+  }
+
+  std::string text, error;
+  if (!vse::tools::readText(o.input, text, error)) return fail(error);
+  vse::tools::SensorLog log;
+  vse::tools::ParseError perr;
+  if (!vse::tools::parseSensorLog(text, log, perr)) {
+    const std::string where = o.input == "-" ? "<stdin>" : o.input;
+    return fail(where + (perr.line ? ":" + std::to_string(perr.line) : "") + ": " + perr.message);
+  }
+  if (log.rows.empty()) return fail("the log has a header but no rows");
+  const double dt = o.dt > 0.0 ? o.dt : vse::tools::meanPeriod(log);
+  if (!(dt > 0.0)) return fail("cannot infer the step period from one row: give --dt");
+  config.dt = dt;
+  config = vse::tools::withInitialSpeed(config, log);
+
+  const auto rows = vse::tools::runTechnique(o.technique, o.single_precision, log, config);
+
+  std::FILE* out = stdout;
+  if (o.output != "-") {
+    out = std::fopen(o.output.c_str(), "w");
+    if (out == nullptr) return fail("cannot write '" + o.output + "'");
+  }
+  writeEstimates(out, rows, o.single_precision);
+  if (out != stdout && std::fclose(out) != 0) return fail("error writing '" + o.output + "'");
+  if (!o.quiet) printSummary(o, log, dt, rows);
+  return 0;
+}
