@@ -54,6 +54,9 @@ struct FilterConfig {
   // Q/R adaptation starts after this many steps since (re)start: the first innovations carry
   // the P0 transient (H P0 H' dwarfs R), and CM's d_0 = 1 would otherwise write it into R.
   int adaptation_start_steps = 100;
+  // Which covariances the CM/MLP techniques adapt (noise_adaptation.hpp: identifiability).
+  bool adapt_process_noise = true;
+  bool adapt_measurement_noise = true;
   NoiseBounds bounds{};
   GateConfig gate{};
   UnscentedConfig unscented{};

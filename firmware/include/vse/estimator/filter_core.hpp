@@ -68,6 +68,8 @@ class FilterCore {
       limits_.r_ceiling[i] = T(c.bounds.r_ceiling[i]);
       gate_chi2_[i] = T(c.gate.chi2[i]);
     }
+    limits_.adapt_q = c.adapt_process_noise;
+    limits_.adapt_r = c.adapt_measurement_noise;
     gate_enabled_ = c.gate.enabled;
     max_rejections_ = c.gate.max_consecutive_rejections;
     adaptation_start_ = static_cast<std::uint32_t>(c.adaptation_start_steps);
@@ -117,7 +119,7 @@ class FilterCore {
   StateMatrix toSI(const StateMatrix& A) const {
     StateMatrix out;
     for (int i = 0; i < N; ++i) {
-      for (int j = 0; j < N; ++j) out(i, j) = A(i, j) * scale(i) * scale(j);
+      for (int j = 0; j < N; ++j) out(i, j) = A(i, j) * (scale(i) * scale(j));  // symmetric
     }
     return out;
   }
@@ -153,6 +155,7 @@ class FilterCore {
     last_input_.setZero();
     mode_ = model::LateralMode::kDynamic;
     status_.consecutive_rejections = 0;
+    for (std::uint16_t& r : row_rejections_) r = 0;
   }
 
   // Starts a step: clears the per-step status, validates the input (a non-finite one is replaced
@@ -204,59 +207,77 @@ class FilterCore {
 
   // Chi-square gate on the NIS (config.hpp GateConfig). If the joint test fails, rows whose own
   // one-dof test fails are dropped and the rest is tested again; if no single row is to blame,
-  // or all are, the whole update is rejected.
+  // or all are, the whole update is rejected. A row rejected in more than
+  // max_consecutive_rejections steps in a row is fused ungated (kGateOverride): by then it is
+  // more likely the estimate than that sensor which is wrong.
   GateResult gate(const MeasurementVector& e_full, const MeasurementMatrix& S_full,
                   std::uint8_t available) {
+    std::uint8_t forced = 0;
     for (int i = 0; i < M; ++i) {
       if (((available >> i) & 1u) == 0) continue;
       status_.innovation[i] = e_full(i);
       status_.innovation_variance[i] = S_full(i, i);
       status_.test_ratio[i] = e_full(i) * e_full(i) / (S_full(i, i) * gate_chi2_[0]);
+      if (row_rejections_[i] > max_rejections_) forced = static_cast<std::uint8_t>(forced | (1u << i));
     }
     GateResult g;
     std::uint8_t mask = available;
-    bool accepted = false;
     while (mask != 0) {
       if (!factorise(e_full, S_full, mask, g)) return g;
-      if (!gate_enabled_ || status_.nis <= gate_chi2_[status_.nis_dof - 1]) {
-        accepted = true;
-        break;
-      }
+      if (!gate_enabled_ || status_.nis <= gate_chi2_[status_.nis_dof - 1]) break;
       std::uint8_t keep = mask;
       for (int i = 0; i < M; ++i) {
-        if (((mask >> i) & 1u) != 0 && !(status_.test_ratio[i] <= T(1))) {
-          keep = static_cast<std::uint8_t>(keep & ~(1u << i));
+        const std::uint8_t bit = static_cast<std::uint8_t>(1u << i);
+        if ((mask & bit) != 0 && (forced & bit) == 0 && !(status_.test_ratio[i] <= T(1))) {
+          keep = static_cast<std::uint8_t>(keep & ~bit);
         }
       }
-      if (keep == mask || keep == 0) break;
+      if (keep == mask) keep = static_cast<std::uint8_t>(mask & forced);  // no single culprit
+      if (keep == mask) break;  // only forced rows left: fuse them ungated
       mask = keep;
-    }
-    if (!accepted) mask = 0;
-    status_.rejected = static_cast<std::uint8_t>(available & ~mask);
-    if (status_.rejected != 0) status_.faults |= kGateRejected;
-    if (mask == 0 && available != 0) {
-      if (++status_.consecutive_rejections > max_rejections_) {
-        if (!factorise(e_full, S_full, available, g)) return g;
-        mask = available;
-        status_.rejected = 0;
-        status_.faults |= kGateOverride;
-        status_.consecutive_rejections = 0;
-      }
-    } else if (mask != 0) {
-      status_.consecutive_rejections = 0;
     }
     g.mask = mask;
     status_.fused = mask;
+    status_.rejected = static_cast<std::uint8_t>(available & ~mask);
+    if (status_.rejected != 0) status_.faults |= kGateRejected;
+    if ((mask & forced) != 0) status_.faults |= kGateOverride;
+    std::uint16_t worst = 0;
+    for (int i = 0; i < M; ++i) {
+      const std::uint8_t bit = static_cast<std::uint8_t>(1u << i);
+      if ((status_.rejected & bit) != 0) {
+        ++row_rejections_[i];
+      } else if ((mask & bit) != 0) {
+        row_rejections_[i] = 0;
+      }
+      if (row_rejections_[i] > worst) worst = row_rejections_[i];
+    }
+    status_.consecutive_rejections = worst;
     return g;
   }
 
-  // Post-step checks: symmetry, P ceilings, finiteness (a non-finite state resets the filter).
+  // Post-step checks: symmetry, P ceilings, positive definiteness (verified by Cholesky every
+  // step; rounding, mostly in float during long predict-only stretches where Vx and the forces
+  // become almost perfectly correlated, can lose it), finiteness. A P that fails gets a relative
+  // diagonal jitter (kCovarianceRepaired); a non-finite or unrepairable one resets the filter.
   void finishStep(const Measurement& y) {
     symmetrize(P_);
     if (clampDiagonal<T, N>(P_, nullptr, p_ceiling_)) status_.faults |= kCovarianceClamped;
-    if (!x_.allFinite() || !P_.allFinite()) resetAfterFault(y);
+    if (!x_.allFinite() || !P_.allFinite() || !ensurePositiveDefinite()) resetAfterFault(y);
     if (status_.fused == 0) status_.faults |= kPredictOnly;
     ++status_.steps_since_reset;
+  }
+
+  // P += eps diag(P), eps from 1e-6 up to 1e-2, until its Cholesky factorisation succeeds.
+  bool ensurePositiveDefinite() {
+    StateMatrix L;
+    if (cholesky(P_, L)) return true;
+    status_.faults |= kCovarianceRepaired;
+    const StateVector d = P_.diagonal();
+    for (T eps = T(1e-6); eps <= T(1e-2); eps *= T(10)) {
+      P_.diagonal() += eps * d;
+      if (cholesky(P_, L)) return true;
+    }
+    return false;
   }
 
   void resetAfterFault(const Measurement& y) {
@@ -289,6 +310,7 @@ class FilterCore {
   T gate_chi2_[M] = {};
   bool gate_enabled_ = true;
   int max_rejections_ = 50;
+  std::uint16_t row_rejections_[M] = {};  // consecutive gate rejections of each row
   std::uint32_t adaptation_start_ = 0;
   Input last_input_ = Input::Zero();
   model::LateralMode mode_ = model::LateralMode::kDynamic;

@@ -26,6 +26,13 @@
 //   floor: positive definite by construction, correlations dropped for that step.
 // Then every diagonal is kept within NoiseBounds (linalg.hpp clampDiagonal).
 // Only rows that were fused take part: R entries of rows not fused this step keep their value.
+//
+// Identifiability: these estimators use the lag-0 innovation statistics only (S has M(M+1)/2 = 6
+// distinct entries here), while Q and R have N + M = 8 diagonal unknowns. Adapting both at once
+// therefore matches S (the NIS comes out right) but cannot tell process from measurement noise:
+// Q and R drift along a family of pairs that give the same S. With one of them known
+// (FilterConfig::adapt_process_noise / adapt_measurement_noise) the other is recovered
+// (tests/noise_adaptation_test.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -47,10 +54,12 @@ struct InnovationRecord {
   std::uint8_t mask;          // fused rows
 };
 
-// Bounds in the filter's internal (scaled) coordinates.
+// Bounds in the filter's internal (scaled) coordinates, and which of Q and R adapt.
 template <typename T, int N, int M>
 struct NoiseLimits {
   T q_floor[N], q_ceiling[N], r_floor[M], r_ceiling[M];
+  bool adapt_q = true;
+  bool adapt_r = true;
 };
 
 namespace detail {
@@ -155,8 +164,8 @@ class CovarianceMatching {
       detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
       faults |= kNoiseFallback;
     }
-    R = r_new;
-    Q = q_new;
+    if (lim.adapt_r) R = r_new;
+    if (lim.adapt_q) Q = q_new;
     return faults;
   }
 
@@ -224,8 +233,8 @@ class MaximumLikelihoodWindow {
       detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
       faults |= kNoiseFallback;
     }
-    R = r_new;
-    Q = q_new;
+    if (lim.adapt_r) R = r_new;
+    if (lim.adapt_q) Q = q_new;
     return faults;
   }
 

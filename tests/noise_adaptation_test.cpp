@@ -1,0 +1,149 @@
+// Point 3: covariance matching and the maximum-likelihood window recover a known constant Q and R
+// on a synthetic linear system, and track a step change in R.
+//
+// The system is test::LinearModel (every state reaches a measurement within two steps, so Q and R
+// are identifiable from the innovations). Truth: Q = diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4),
+// R = diag(1e-2, 2e-2, 5e-3). The filters start from Q0 = 4 Q and R0 = R / 4 (both wrong by 4x,
+// in opposite directions).
+#include <gtest/gtest.h>
+
+#include "test_support.hpp"
+#include "vse/estimator/ekf.hpp"
+#include "vse/estimator/noise_adaptation.hpp"
+#include "vse/estimator/ukf.hpp"
+
+namespace {
+
+using namespace vse;
+using test::LinearModel;
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+using Mat5 = Eigen::Matrix<double, 5, 5>;
+using Vec3 = Eigen::Matrix<double, 3, 1>;
+using Mat3 = Eigen::Matrix<double, 3, 3>;
+
+constexpr double kTrueQ[5] = {1e-3, 1e-3, 1e-3, 1e-4, 1e-4};
+constexpr double kTrueR[3] = {1e-2, 2e-2, 5e-3};
+
+struct Averages {
+  Vec5 q = Vec5::Zero();
+  Vec3 r = Vec3::Zero();
+};
+
+// Runs `steps` steps; R's first diagonal is multiplied by r_step_factor from r_step_at on.
+// Returns the adapted diagonals averaged over the last `average_over` steps (the estimates
+// fluctuate step to step; the average is what "recovered" means here).
+enum class Adapt { kQ, kR, kBoth };
+
+template <typename Filter>
+Averages run(Adapt which, int steps, int average_over, double r_step_factor = 1.0,
+             int r_step_at = -1, double* mean_nis = nullptr) {
+  const LinearModel<double> model;
+  estimator::FilterConfig c = test::linearConfig();
+  c.adapt_process_noise = which != Adapt::kR;
+  c.adapt_measurement_noise = which != Adapt::kQ;
+  for (int i = 0; i < 5; ++i) c.q0[i] = (which == Adapt::kR ? 1.0 : 4.0) * kTrueQ[i];
+  for (int i = 0; i < 3; ++i) c.r0[i] = (which == Adapt::kQ ? 1.0 : 0.25) * kTrueR[i];
+  Filter filter(model, c);
+  tools::GaussianNoise noise(3);
+  double nis_sum = 0.0;
+  Vec5 x = Vec5::Zero();
+  Averages avg;
+  for (int k = 0; k < steps; ++k) {
+    Mat5 Q = Vec5(kTrueQ).asDiagonal();
+    Mat3 R = Vec3(kTrueR).asDiagonal();
+    if (r_step_at >= 0 && k >= r_step_at) R(0, 0) *= r_step_factor;
+    const Eigen::Vector2d u(std::sin(0.05 * k), std::cos(0.03 * k));
+    x = model.A * x + model.B * u + test::sample<5>(noise, Q);
+    const Vec3 y = model.C * x + test::sample<3>(noise, R);
+    filter.step(u, estimator::MeasurementSample<double>::all(y));
+    if (k >= steps - average_over) {
+      nis_sum += filter.status().nis;
+      avg.q += filter.processNoise().diagonal() / average_over;
+      avg.r += filter.measurementNoise().diagonal() / average_over;
+    }
+  }
+  if (mean_nis != nullptr) *mean_nis = nis_sum / average_over;
+  return avg;
+}
+
+void expectWithin(const Averages& a, Adapt which, double tolerance, const char* name) {
+  if (which != Adapt::kQ) {
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(a.r(i) / kTrueR[i], 1.0, tolerance) << name << " R(" << i << "," << i << ")";
+    }
+  }
+  if (which != Adapt::kR) {
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_NEAR(a.q(i) / kTrueQ[i], 1.0, tolerance) << name << " Q(" << i << "," << i << ")";
+    }
+  }
+  std::printf("%s: R/R_true = %.3f %.3f %.3f, Q/Q_true = %.3f %.3f %.3f %.3f %.3f\n", name,
+              a.r(0) / kTrueR[0], a.r(1) / kTrueR[1], a.r(2) / kTrueR[2], a.q(0) / kTrueQ[0], a.q(1) / kTrueQ[1],
+              a.q(2) / kTrueQ[2], a.q(3) / kTrueQ[3], a.q(4) / kTrueQ[4]);
+}
+
+template <typename T, int N, int M>
+using Mlp200 = estimator::MaximumLikelihoodWindow<T, N, M, 200>;
+using CmEkf = estimator::Ekf<double, LinearModel, estimator::CovarianceMatching>;
+using MlpEkf = estimator::Ekf<double, LinearModel, Mlp200>;
+using CmUkf = estimator::Ukf<double, LinearModel, estimator::CovarianceMatching>;
+using MlpUkf = estimator::Ukf<double, LinearModel, Mlp200>;
+
+// Documented: with the other covariance known, each technique brings the adapted one from 4x off
+// to within 20 % after 30,000 steps (averaged over the last 10,000). CM uses b = 0.997; MLP a
+// 200-step window.
+TEST(NoiseAdaptation, RecoversRWhenQIsKnown) {
+  expectWithin(run<CmEkf>(Adapt::kR, 30000, 10000), Adapt::kR, 0.2, "CM-EKF, R adapted");
+  expectWithin(run<MlpEkf>(Adapt::kR, 30000, 10000), Adapt::kR, 0.2, "MLP-EKF, R adapted");
+  expectWithin(run<CmUkf>(Adapt::kR, 30000, 10000), Adapt::kR, 0.2, "CM-UKF, R adapted");
+  expectWithin(run<MlpUkf>(Adapt::kR, 30000, 10000), Adapt::kR, 0.2, "MLP-UKF (EM), R adapted");
+}
+
+// Q with R known is only partly recovered, and this test pins exactly what holds (measured,
+// 30,000 steps, mean of the last 10,000, Q/Q_true for states 0-4):
+//   CM-EKF and CM-UKF   1.08 1.03 1.04 | 0.07 0.007
+//   MLP-EKF (N = 200)   1.15 1.47 1.00 | 384  12.5
+//   MLP-UKF (EM)        1.21 1.22 0.99 | 4.0  4.0 (not moved)
+// The directly measured states (0-2) are within 20 % for CM and within 50 % for MLP; the two
+// random-walk states, which reach the measurements only through A, are not recovered by any:
+// lag-0 innovation matching (Sage-Husa, the windowed MLP) is biased for them. A shortfall,
+// reported in the issue note, not hidden by a wider tolerance on the states that do converge.
+void expectMeasuredStatesQ(const Averages& a, double tolerance, const char* name) {
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(a.q(i) / kTrueQ[i], 1.0, tolerance) << name << " Q(" << i << "," << i << ")";
+  }
+  expectWithin(a, Adapt::kBoth, 1e9, name);  // prints all
+}
+
+TEST(NoiseAdaptation, RecoversQOfMeasuredStatesWhenRIsKnown) {
+  expectMeasuredStatesQ(run<CmEkf>(Adapt::kQ, 30000, 10000), 0.2, "CM-EKF, Q adapted");
+  expectMeasuredStatesQ(run<CmUkf>(Adapt::kQ, 30000, 10000), 0.2, "CM-UKF, Q adapted");
+  expectMeasuredStatesQ(run<MlpEkf>(Adapt::kQ, 30000, 10000), 0.5, "MLP-EKF, Q adapted");
+  expectMeasuredStatesQ(run<MlpUkf>(Adapt::kQ, 30000, 10000), 0.5, "MLP-UKF (EM), Q adapted");
+}
+
+// Adapting both (techniques I-IV as the paper runs them): the innovation covariance is matched,
+// so the mean NIS is close to its expected 3, but Q and R separately are not identifiable from
+// lag-0 innovations (noise_adaptation.hpp) and are only printed.
+TEST(NoiseAdaptation, AdaptingBothMatchesTheInnovationCovariance) {
+  double nis = 0.0;
+  run<CmEkf>(Adapt::kBoth, 30000, 10000, 1.0, -1, &nis);
+  EXPECT_NEAR(nis, 3.0, 0.3) << "CM-EKF";
+  const Averages both = run<MlpEkf>(Adapt::kBoth, 30000, 10000, 1.0, -1, &nis);
+  EXPECT_NEAR(nis, 3.0, 0.3) << "MLP-EKF";
+  std::printf("MLP-EKF adapting both, mean NIS %.3f: ", nis);
+  expectWithin(both, Adapt::kBoth, 1e9, "");
+}
+
+// R(0,0) quadruples at step 20,000 (Q known); 5,000 steps later the estimate has followed to
+// within 20 % of the new value (averaged over the last 1,000 steps).
+TEST(NoiseAdaptation, TracksAStepInR) {
+  const Averages cm = run<CmEkf>(Adapt::kR, 25000, 1000, 4.0, 20000);
+  EXPECT_NEAR(cm.r(0) / (4.0 * kTrueR[0]), 1.0, 0.2) << "CM";
+  const Averages mlp = run<MlpEkf>(Adapt::kR, 25000, 1000, 4.0, 20000);
+  EXPECT_NEAR(mlp.r(0) / (4.0 * kTrueR[0]), 1.0, 0.2) << "MLP";
+  std::printf("after the R step: CM %.3f, MLP %.3f of the new R(0,0)\n", cm.r(0) / (4 * kTrueR[0]),
+              mlp.r(0) / (4 * kTrueR[0]));
+}
+
+}  // namespace

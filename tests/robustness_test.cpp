@@ -1,0 +1,167 @@
+// Point 7: bad inputs and odd operating points leave every technique, in float and double,
+// with finite states, a symmetric positive definite P, and the right status bits.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "test_support.hpp"
+#include "vse/estimator/techniques.hpp"
+
+namespace {
+
+using namespace vse;
+using namespace vse::estimator;
+
+template <typename Filter>
+class Robustness : public ::testing::Test {
+ protected:
+  using T = typename Filter::Scalar;
+  using Input = typename Filter::Input;
+  using Sample = typename Filter::Measurement;
+
+  static Sample measurement(double vx, double r, double ay, std::uint8_t present = 0b111) {
+    Sample s;
+    s.value << T(vx), T(r), T(ay);
+    s.present = present;
+    return s;
+  }
+
+  void expectHealthy(const Filter& f, const char* what) {
+    EXPECT_TRUE(f.state().allFinite()) << what;
+    EXPECT_TRUE(test::isSymmetricPositiveDefinite(f.covariance())) << what;
+    EXPECT_TRUE(std::isfinite(static_cast<double>(f.sideslip()))) << what;
+  }
+
+  Filter filter_{defaultConfig()};
+};
+
+using AllTechniques =
+    ::testing::Types<FixedEkf<double>, CmRaekf<double>, MlpRaekf<double>, FixedUkf<double>,
+                     CmRaukf<double>, MlpRaukf<double>, FixedEkf<float>, CmRaekf<float>,
+                     MlpRaekf<float>, FixedUkf<float>, CmRaukf<float>, MlpRaukf<float>>;
+TYPED_TEST_SUITE(Robustness, AllTechniques);
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+TYPED_TEST(Robustness, NonFiniteInputsAreHeldAndFlagged) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  for (int k = 0; k < 200; ++k) f.step({S(0.01), S(0.0)}, this->measurement(30.0, 0.02, 0.6));
+  const auto& st = f.step({S(kNaN), S(kInf)}, this->measurement(30.0, 0.02, 0.6));
+  EXPECT_TRUE(st.has(kInputNonFinite));
+  EXPECT_NE(st.fused, 0);
+  this->expectHealthy(f, "after NaN/Inf input");
+}
+
+TYPED_TEST(Robustness, NonFiniteMeasurementsAreNotFused) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  const auto& st = f.step({S(0.0), S(0.0)}, this->measurement(kNaN, kInf, 0.0));
+  EXPECT_TRUE(st.has(kMeasurementNonFinite));
+  EXPECT_EQ(st.available, 0b100);
+  EXPECT_EQ(st.fused & 0b011, 0);
+  this->expectHealthy(f, "after NaN/Inf measurements");
+}
+
+TYPED_TEST(Robustness, StandstillAndCreepAreKinematic) {
+  using S = typename TestFixture::T;
+  for (double vx : {0.0, 0.01}) {
+    auto& f = this->filter_;
+    f.reset();
+    std::uint32_t faults = 0;
+    for (int k = 0; k < 2000; ++k) {
+      faults |= f.step({S(0.05), S(0.0)}, this->measurement(vx, 0.0, 0.0)).faults;
+    }
+    EXPECT_TRUE(f.status().has(kLowSpeed)) << vx;
+    EXPECT_FALSE(faults & kStateNonFinite) << vx;
+    EXPECT_NEAR(static_cast<double>(f.state()(0)), vx, 0.05) << vx;
+    this->expectHealthy(f, "at standstill");
+  }
+}
+
+TYPED_TEST(Robustness, ReversingIsFlaggedAndFinite) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  std::uint32_t faults = 0;
+  for (int k = 0; k < 3000; ++k) {
+    // Decelerate from 30 m/s through zero to -3 m/s, steering.
+    const double vx = std::max(-3.0, 30.0 - 0.02 * k);
+    faults |= f.step({S(0.1), S(-2.0)}, this->measurement(vx, 0.0, 0.0)).faults;
+  }
+  EXPECT_TRUE(f.status().has(kReversing));
+  EXPECT_TRUE(f.status().has(kLowSpeed));
+  EXPECT_FALSE(faults & kStateNonFinite);
+  // The estimate follows into reverse. (The MLP techniques lag here: during the 2 m/s^2 ramp the
+  // model, whose Vx is driven by the random-walk forces, mismatches and the window raises R_vx to
+  // its ceiling; they reach only about -0.8 of the -3 m/s by the end. Reported in the issue.)
+  EXPECT_LT(static_cast<double>(f.state()(0)), 0.0);
+  this->expectHealthy(f, "reversing");
+}
+
+TYPED_TEST(Robustness, LargeSteeringAndClamping) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  for (int k = 0; k < 500; ++k) {
+    const auto& st = f.step({S(0.6), S(0.0)}, this->measurement(10.0, 0.5, 5.0));
+    EXPECT_FALSE(st.has(kInputClamped));
+  }
+  this->expectHealthy(f, "at 0.6 rad steering");
+  EXPECT_TRUE(f.step({S(1.5), S(0.0)}, this->measurement(10.0, 0.5, 5.0)).has(kInputClamped));
+  this->expectHealthy(f, "after clamped steering");
+}
+
+TYPED_TEST(Robustness, TenThousandStepsWithoutMeasurements) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  for (int k = 0; k < 200; ++k) f.step({S(0.01), S(0.0)}, this->measurement(30.0, 0.02, 0.6));
+  for (int k = 0; k < 10000; ++k) {
+    const auto& st = f.step({S(0.01), S(0.0)}, TestFixture::Sample::none());
+    ASSERT_TRUE(st.has(kPredictOnly));
+    ASSERT_EQ(st.fused, 0);
+  }
+  this->expectHealthy(f, "after 10,000 predict-only steps");
+  // Recovers when the measurements come back.
+  for (int k = 0; k < 500; ++k) f.step({S(0.01), S(0.0)}, this->measurement(30.0, 0.02, 0.6));
+  this->expectHealthy(f, "after recovery");
+  EXPECT_NE(f.status().fused, 0);
+  EXPECT_NEAR(static_cast<double>(f.state()(0)), 30.0, 0.5);
+}
+
+TYPED_TEST(Robustness, PartialUpdatesUseOnlyThePresentRows) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  for (std::uint8_t mask = 1; mask < 8; ++mask) {
+    const auto& st = f.step({S(0.01), S(0.0)}, this->measurement(30.0, 0.02, 0.6, mask));
+    EXPECT_EQ(st.available, mask);
+    EXPECT_EQ(st.fused | st.rejected, mask);
+    EXPECT_EQ(st.nis_dof, popcount(st.fused == 0 ? mask : st.fused));
+  }
+  this->expectHealthy(f, "after partial updates");
+}
+
+TYPED_TEST(Robustness, OutlierIsGatedAndReported) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  for (int k = 0; k < 300; ++k) f.step({S(0.0), S(0.0)}, this->measurement(30.0, 0.0, 0.0));
+  const auto& st = f.step({S(0.0), S(0.0)}, this->measurement(30.0, 0.0, 50.0));  // ay spike
+  EXPECT_TRUE(st.has(kGateRejected));
+  EXPECT_EQ(st.rejected, 0b100);
+  EXPECT_EQ(st.fused, 0b011) << "the good rows are still fused";
+  EXPECT_GT(static_cast<double>(st.test_ratio[2]), 1.0);
+  this->expectHealthy(f, "after an outlier");
+}
+
+TYPED_TEST(Robustness, PersistentDisagreementOverridesTheGate) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  for (int k = 0; k < 300; ++k) f.step({S(0.0), S(0.0)}, this->measurement(30.0, 0.0, 0.0));
+  bool overridden = false;
+  for (int k = 0; k < 200 && !overridden; ++k) {
+    overridden = f.step({S(0.0), S(0.0)}, this->measurement(20.0, 0.0, 0.0)).has(kGateOverride);
+  }
+  EXPECT_TRUE(overridden) << "a speed step of 10 m/s must eventually be accepted";
+  this->expectHealthy(f, "after the gate override");
+}
+
+}  // namespace
