@@ -1,0 +1,111 @@
+// Point 6: no heap allocation in 100,000 steps of each of the six techniques, in float and
+// double. Two independent checks: this program replaces the global operator new/delete (and,
+// outside AddressSanitizer builds, malloc/calloc/realloc) with counting versions, and it is
+// compiled with EIGEN_RUNTIME_NO_MALLOC so that any Eigen allocation while forbidden aborts.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "vse/estimator/techniques.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  ++g_allocations;
+  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) & ~(static_cast<std::size_t>(a) - 1))) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+#if !defined(__SANITIZE_ADDRESS__)
+// glibc's own entry points, so that a direct malloc call is counted too.
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  ++g_allocations;
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t m) {
+  ++g_allocations;
+  return __libc_calloc(n, m);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  ++g_allocations;
+  return __libc_realloc(p, n);
+}
+constexpr bool kCountsMalloc = true;
+#else
+constexpr bool kCountsMalloc = false;
+#endif
+
+namespace {
+
+using namespace vse::estimator;
+
+template <typename Filter>
+long allocationsIn100kSteps() {
+  using T = typename Filter::Scalar;
+  static Filter filter{defaultConfig()};  // static storage, as on an ECU
+  filter.reset();
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (int k = 0; k < 100000; ++k) {
+    // Exercise every path: full, partial and missing measurements, outliers, bad input.
+    const double t = 0.01 * k;
+    typename Filter::Input u(T(0.02 * std::sin(t)), T(k % 997 == 0 ? NAN : 0.5 * std::cos(0.3 * t)));
+    typename Filter::Measurement y;
+    y.value << T(30.0 + std::sin(0.1 * t)), T(0.02 * std::sin(t)), T(k % 503 == 0 ? 80.0 : 0.5 * std::sin(t));
+    y.present = static_cast<std::uint8_t>((k % 50 < 45) ? 0b111 : (k % 7));
+    filter.step(u, y);
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(filter.state().allFinite());
+  return g_allocations.load() - before;
+}
+
+template <typename Filter>
+class NoAllocation : public ::testing::Test {};
+using AllTechniques =
+    ::testing::Types<FixedEkf<double>, CmRaekf<double>, MlpRaekf<double>, FixedUkf<double>,
+                     CmRaukf<double>, MlpRaukf<double>, FixedEkf<float>, CmRaekf<float>,
+                     MlpRaekf<float>, FixedUkf<float>, CmRaukf<float>, MlpRaukf<float>>;
+TYPED_TEST_SUITE(NoAllocation, AllTechniques);
+
+TYPED_TEST(NoAllocation, HundredThousandSteps) {
+  EXPECT_EQ(allocationsIn100kSteps<TypeParam>(), 0);
+  EXPECT_LT(sizeof(TypeParam), 4096u) << "filter objects stay under 4 KiB";
+  std::printf("sizeof = %zu bytes\n", sizeof(TypeParam));
+}
+
+TEST(NoAllocationHook, CountsWhatItShould) {
+  long before = g_allocations.load();
+  int* volatile p = new int(3);  // volatile: the pair must not be elided
+  delete p;
+  EXPECT_GE(g_allocations.load() - before, 1);
+  before = g_allocations.load();
+  void* volatile m = std::malloc(16);
+  std::free(m);
+  EXPECT_EQ(g_allocations.load() - before, kCountsMalloc ? 1 : 0);
+}
+
+}  // namespace
