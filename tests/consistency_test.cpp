@@ -59,8 +59,8 @@ TEST(Consistency, FixedEkfNeesAndNisInsideChiSquareBounds) {
   }
   std::printf("NEES: mean %.3f, bounds [%.3f, %.3f], outside at %d of %d steps\n", nees_mean,
               nees_lo, nees_hi, nees_out, kSteps);
-  std::printf("NIS:  mean %.3f, bounds [%.3f, %.3f], outside at %d of %d steps\n", nis_mean,
-              nis_lo, nis_hi, nis_out, kSteps);
+  std::printf("NIS:  mean %.3f, bounds [%.3f, %.3f], outside at %d of %d steps\n", nis_mean, nis_lo,
+              nis_hi, nis_out, kSteps);
   EXPECT_LE(nees_out, kSteps / 10);
   EXPECT_LE(nis_out, kSteps / 10);
   EXPECT_GT(nees_mean, nees_lo);

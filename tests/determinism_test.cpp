@@ -32,7 +32,8 @@ estimator::FilterConfig configFor(const tools::SensorLog& log) {
   return tools::withInitialSpeed(c, log);
 }
 
-bool bitIdentical(const std::vector<tools::EstimateRow>& a, const std::vector<tools::EstimateRow>& b) {
+bool bitIdentical(const std::vector<tools::EstimateRow>& a,
+                  const std::vector<tools::EstimateRow>& b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (std::memcmp(a[i].x, b[i].x, sizeof a[i].x) != 0) return false;
@@ -83,8 +84,8 @@ TEST(FloatBuild, StaysFiniteAndCloseToDouble) {
       }
       std::printf("%-10s float - double: max |d beta| %.2e rad, max |d r| %.2e rad/s\n",
                   std::string(t.name()).c_str(), beta, r);
-      const bool sensitive = t.filter == estimator::FilterKind::kEkf &&
-                             t.adapt == estimator::AdaptKind::kMlp;
+      const bool sensitive =
+          t.filter == estimator::FilterKind::kEkf && t.adapt == estimator::AdaptKind::kMlp;
       EXPECT_LT(beta, sensitive ? 5e-4 : 1e-7) << t.name();
       EXPECT_LT(r, sensitive ? 1e-3 : 1e-7) << t.name();
     }

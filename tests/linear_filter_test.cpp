@@ -81,15 +81,15 @@ std::pair<double, double> compareWithTextbook(const estimator::FilterConfig& c, 
     kf.step(model, d.u[k], d.y[k]);
     worst_x = std::max(worst_x, (filter.state() - kf.x).cwiseAbs().maxCoeff() /
                                     std::max(1.0, kf.x.cwiseAbs().maxCoeff()));
-    worst_p = std::max(worst_p, (filter.covariance() - kf.P).cwiseAbs().maxCoeff() /
-                                    kf.P.cwiseAbs().maxCoeff());
+    worst_p = std::max(
+        worst_p, (filter.covariance() - kf.P).cwiseAbs().maxCoeff() / kf.P.cwiseAbs().maxCoeff());
   }
   return {worst_x, worst_p};
 }
 
 TEST(LinearFilter, EkfIsTheTextbookKalmanFilter) {
-  const auto [ex, ep] =
-      compareWithTextbook<estimator::Ekf<double, LinearModel, FixedNoise>>(test::linearConfig(), 500);
+  const auto [ex, ep] = compareWithTextbook<estimator::Ekf<double, LinearModel, FixedNoise>>(
+      test::linearConfig(), 500);
   EXPECT_LT(ex, 1e-12);
   EXPECT_LT(ep, 1e-12);
 }
@@ -98,7 +98,8 @@ TEST(LinearFilter, UkfIsTheTextbookKalmanFilterForModerateAlpha) {
   for (double alpha : {1.0, 0.5, 0.1}) {
     estimator::FilterConfig c = test::linearConfig();
     c.unscented = {alpha, 2.0, 0.0};
-    const auto [ex, ep] = compareWithTextbook<estimator::Ukf<double, LinearModel, FixedNoise>>(c, 500);
+    const auto [ex, ep] =
+        compareWithTextbook<estimator::Ukf<double, LinearModel, FixedNoise>>(c, 500);
     EXPECT_LT(ex, 1e-9) << "alpha " << alpha;
     EXPECT_LT(ep, 1e-9) << "alpha " << alpha;
   }
@@ -113,13 +114,14 @@ TEST(LinearFilter, UkfIsTheTextbookKalmanFilterForModerateAlpha) {
 TEST(LinearFilter, PaperUnscentedWeightsCostDigits) {
   estimator::FilterConfig c = test::linearConfig();
   c.unscented = {0.005, 2.0, 0.01};
-  const auto [ex, ep] = compareWithTextbook<estimator::Ukf<double, LinearModel, FixedNoise>>(c, 500);
+  const auto [ex, ep] =
+      compareWithTextbook<estimator::Ukf<double, LinearModel, FixedNoise>>(c, 500);
   EXPECT_LT(ex, 1e-9);
   EXPECT_LT(ep, 1e-9);
   estimator::Ukf<double, LinearModel, FixedNoise> paper(LinearModel<double>{}, c);
   EXPECT_LT(paper.weightMean0(), -3.9e4);
-  const auto [dx, dp] =
-      compareWithTextbook<estimator::Ukf<double, LinearModel, FixedNoise>>(test::linearConfig(), 500);
+  const auto [dx, dp] = compareWithTextbook<estimator::Ukf<double, LinearModel, FixedNoise>>(
+      test::linearConfig(), 500);
   EXPECT_LT(dx, ex) << "the default weights must be more accurate than the paper's";
   EXPECT_LT(dp, ep) << "the default weights must be more accurate than the paper's";
   std::printf("paper alpha: x %.2e, P %.2e relative; default alpha: x %.2e, P %.2e\n", ex, ep, dx,

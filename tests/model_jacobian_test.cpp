@@ -56,7 +56,6 @@ void expectClose(const A& analytic, const B& reference, const char* what, const 
   }
 }
 
-
 TEST(ModelJacobian, MatchesFiniteDifferencesAndAutoDiff) {
   const Model model;
   const ADModel ad_model;

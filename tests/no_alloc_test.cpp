@@ -20,21 +20,44 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
 void* operator new(std::size_t n, std::align_val_t a) {
   ++g_allocations;
-  if (void* p = std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) & ~(static_cast<std::size_t>(a) - 1))) return p;
+  if (void* p =
+          std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) &
+                                                              ~(static_cast<std::size_t>(a) - 1)))
+    return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return operator new(n, a);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 #if !defined(__SANITIZE_ADDRESS__)
 // glibc's own entry points, so that a direct malloc call is counted too.
@@ -72,9 +95,11 @@ long allocationsIn100kSteps() {
   for (int k = 0; k < 100000; ++k) {
     // Exercise every path: full, partial and missing measurements, outliers, bad input.
     const double t = 0.01 * k;
-    typename Filter::Input u(T(0.02 * std::sin(t)), T(k % 997 == 0 ? NAN : 0.5 * std::cos(0.3 * t)));
+    typename Filter::Input u(T(0.02 * std::sin(t)),
+                             T(k % 997 == 0 ? NAN : 0.5 * std::cos(0.3 * t)));
     typename Filter::Measurement y;
-    y.value << T(30.0 + std::sin(0.1 * t)), T(0.02 * std::sin(t)), T(k % 503 == 0 ? 80.0 : 0.5 * std::sin(t));
+    y.value << T(30.0 + std::sin(0.1 * t)), T(0.02 * std::sin(t)),
+        T(k % 503 == 0 ? 80.0 : 0.5 * std::sin(t));
     y.present = static_cast<std::uint8_t>((k % 50 < 45) ? 0b111 : (k % 7));
     filter.step(u, y);
   }

@@ -78,8 +78,8 @@ void expectWithin(const Averages& a, Adapt which, double tolerance, const char* 
     }
   }
   std::printf("%s: R/R_true = %.3f %.3f %.3f, Q/Q_true = %.3f %.3f %.3f %.3f %.3f\n", name,
-              a.r(0) / kTrueR[0], a.r(1) / kTrueR[1], a.r(2) / kTrueR[2], a.q(0) / kTrueQ[0], a.q(1) / kTrueQ[1],
-              a.q(2) / kTrueQ[2], a.q(3) / kTrueQ[3], a.q(4) / kTrueQ[4]);
+              a.r(0) / kTrueR[0], a.r(1) / kTrueR[1], a.r(2) / kTrueR[2], a.q(0) / kTrueQ[0],
+              a.q(1) / kTrueQ[1], a.q(2) / kTrueQ[2], a.q(3) / kTrueQ[3], a.q(4) / kTrueQ[4]);
 }
 
 template <typename T, int N, int M>

@@ -74,8 +74,8 @@ TEST(SensorLog, ParsesEmptyCellsAsMissingAndKeepsExtraColumns) {
   tools::SensorLog log;
   tools::ParseError e;
   ASSERT_TRUE(tools::parseSensorLog(
-      "ay,t,delta,ax,vx,r,beta_true\n0.1,0.00,0.01,0.5,30,,0.002\n0.2,0.01,0.01,0.5,,0.1,nan\n", log,
-      e))
+      "ay,t,delta,ax,vx,r,beta_true\n0.1,0.00,0.01,0.5,30,,0.002\n0.2,0.01,0.01,0.5,,0.1,nan\n",
+      log, e))
       << e.message;
   ASSERT_EQ(log.rows.size(), 2u);
   EXPECT_EQ(log.rows[0].present, 0b101u);  // vx and ay, no r
@@ -88,8 +88,8 @@ TEST(SensorLog, ParsesEmptyCellsAsMissingAndKeepsExtraColumns) {
 
 TEST(SensorLog, MalformedLinesAreErrorsWithTheirLineNumber) {
   const std::pair<const char*, std::size_t> cases[] = {
-      {"t,delta,ax,vx,r\n0,0,0,30,0\n", 1},                 // missing column ay
-      {"t,delta,ax,vx,r,ay\n0,0,0,30,0,0\n0.01,0,0,30,0\n", 3},  // too few cells
+      {"t,delta,ax,vx,r\n0,0,0,30,0\n", 1},                        // missing column ay
+      {"t,delta,ax,vx,r,ay\n0,0,0,30,0,0\n0.01,0,0,30,0\n", 3},    // too few cells
       {"t,delta,ax,vx,r,ay\n0,0,0,30,0,0\n0.01,0,0,3O,0,0\n", 3},  // letter O
       {"t,delta,ax,vx,r,ay\n0,0,0,30,0,0\n0,0,0,30,0,0\n", 3},     // time does not increase
       {"t,delta,ax,vx,r,ay\n,0,0,30,0,0\n", 2},                    // no time

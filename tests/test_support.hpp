@@ -2,8 +2,8 @@
 // sampling from a covariance, chi-square quantiles, covariance checks.
 #pragma once
 
-#include <Eigen/Core>
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <cmath>
 
 #include "gaussian_noise.hpp"
@@ -34,10 +34,10 @@ class LinearModel {
   LinearModel() {
     // A lightly damped oscillator (states 0-1), a decaying state (2) and two random walks
     // (3-4) that drive states 0 and 2, like the force states drive Vx.
-    A << 0.99, 0.05, 0.0, 0.01, 0.0,   //
-        -0.05, 0.98, 0.0, 0.0, 0.0,    //
-        0.0, 0.0, 0.95, 0.0, 0.02,     //
-        0.0, 0.0, 0.0, 1.0, 0.0,       //
+    A << 0.99, 0.05, 0.0, 0.01, 0.0,  //
+        -0.05, 0.98, 0.0, 0.0, 0.0,   //
+        0.0, 0.0, 0.95, 0.0, 0.02,    //
+        0.0, 0.0, 0.0, 1.0, 0.0,      //
         0.0, 0.0, 0.0, 0.0, 1.0;
     B << 0.1, 0.0, 0.0, 0.05, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0;
     C << 1.0, 0.0, 0.0, 0.0, 0.0,  //

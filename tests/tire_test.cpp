@@ -58,7 +58,8 @@ TEST(Tire, MagicFormulaSaturatesAtMuTimesPeak) {
     const double fz = 4000.0;
     double peak = 0.0, peak_alpha = 0.0;
     for (double deg = 0.0; deg < 30.0; deg += 0.01) {
-      const double f = magicFormulaLateralForce(p.tire_lateral, mu, deg * std::numbers::pi / 180.0, fz);
+      const double f =
+          magicFormulaLateralForce(p.tire_lateral, mu, deg * std::numbers::pi / 180.0, fz);
       if (f > peak) {
         peak = f;
         peak_alpha = deg;

@@ -1,8 +1,8 @@
 // Writes the committed example sensor log tests/data/example_sine.csv: a 10 s sinusoidal steer
-// at the 0.3 g reference amplitude with acceleration, coasting and braking phases, simulated with the Magic Formula truth model
-// (mu 0.8) and ESC-class sensor noise (Vx 0.05 m/s, r 3.2e-3 rad/s, ay 0.1 m/s^2, ax 0.05 m/s^2,
-// one sigma), seed 1. It stands in for vse-sim (issue 3) so that the estimator has a fixed input
-// now; the golden-output test runs vse-estimate on that file.
+// at the 0.3 g reference amplitude with acceleration, coasting and braking phases, simulated with
+// the Magic Formula truth model (mu 0.8) and ESC-class sensor noise (Vx 0.05 m/s, r 3.2e-3 rad/s,
+// ay 0.1 m/s^2, ax 0.05 m/s^2, one sigma), seed 1. It stands in for vse-sim (issue 3) so that the
+// estimator has a fixed input now; the golden-output test runs vse-estimate on that file.
 //
 //   make_example_log > tests/data/example_sine.csv
 #include <cmath>
@@ -20,7 +20,7 @@ int main() {
   vse::tools::GaussianNoise noise(1);
   const double period = 0.01, fine = 0.001, duration = 10.0;
   const double amplitude = 0.0085;  // rad road wheel: the 0.3 g reference (NOTES section 4)
-  const double freq = 0.5;                // Hz
+  const double freq = 0.5;          // Hz
   auto steer = [&](double t) {
     return t < 1.0 ? 0.0 : amplitude * std::sin(2.0 * std::numbers::pi * freq * (t - 1.0));
   };

@@ -132,7 +132,7 @@ void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& 
   std::fputs("t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,nis,status\n", out);
   for (const auto& e : rows) {
     std::fprintf(out, "%.6f", e.t);
-    const double* values[] = {&e.x[0], &e.x[1], &e.x[2], &e.x[3], &e.x[4], &e.beta,
+    const double* values[] = {&e.x[0],  &e.x[1],  &e.x[2],  &e.x[3],  &e.x[4],  &e.beta,
                               &e.sd[0], &e.sd[1], &e.sd[2], &e.sd[3], &e.sd[4], &e.nis};
     for (const double* v : values) {
       std::fputc(',', out);

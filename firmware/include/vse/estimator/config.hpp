@@ -47,10 +47,10 @@ struct UnscentedConfig {
 struct FilterConfig {
   double dt = 0.01;  // s, step period; Q is per step at this period
   std::array<double, 5> x0 = {30.0, 0.0, 0.0, 0.0, 0.0};
-  std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};  // diagonal of P0, SI^2
+  std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};   // diagonal of P0, SI^2
   std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};  // diagonal of Q0, per step
-  std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};             // diagonal of R0
-  double cm_forgetting = 0.997;  // b of eq 53
+  std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};              // diagonal of R0
+  double cm_forgetting = 0.997;                                 // b of eq 53
   // Q/R adaptation starts after this many steps since (re)start: the first innovations carry
   // the P0 transient (H P0 H' dwarfs R), and CM's d_0 = 1 would otherwise write it into R.
   int adaptation_start_steps = 100;
@@ -68,7 +68,9 @@ struct FilterConfig {
 // error per 10 ms step (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors
 // (NOTES section 5: Vx 0.05 m/s, r 3.2e-3 rad/s, ay 0.1 m/s^2 sigma); UKF weights all positive
 // (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2).
-inline FilterConfig defaultConfig() { return FilterConfig{}; }
+inline FilterConfig defaultConfig() {
+  return FilterConfig{};
+}
 
 // The paper: x0 = [30, 0.01, 0.001, 50000, 50000], Q0 = R0 = 0.64 I (eq 68), UKF alpha 0.005,
 // kappa 0.01, beta 2. The paper gives no P0; this preset uses the default one with the force

@@ -14,17 +14,17 @@ class Ekf : public FilterCore<T, ModelT, AdaptT> {
   using Core = FilterCore<T, ModelT, AdaptT>;
 
  public:
-  using typename Core::Input;
-  using typename Core::Measurement;
-  using typename Core::Model;
-  using typename Core::Status;
   using typename Core::GainMatrix;
   using typename Core::GateResult;
+  using typename Core::Input;
+  using typename Core::Measurement;
   using typename Core::MeasurementJacobian;
   using typename Core::MeasurementMatrix;
   using typename Core::MeasurementVector;
+  using typename Core::Model;
   using typename Core::StateMatrix;
   using typename Core::StateVector;
+  using typename Core::Status;
   static constexpr int N = Core::N;
   static constexpr int M = Core::M;
 
@@ -34,7 +34,6 @@ class Ekf : public FilterCore<T, ModelT, AdaptT> {
 
   // One step: predict with input u over dt, then update with the measurements present in y.
   const Status& step(const Input& u, const Measurement& y) {
-
     const auto ctx = this->beginStep(u);
 
     // Predict, eq 21-22. F at the previous estimate.

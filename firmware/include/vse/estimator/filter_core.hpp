@@ -42,9 +42,7 @@ class FilterCore {
   using Status = StepStatus<T, M>;
   using Adaptation = AdaptT<T, N, M>;
 
-  FilterCore(const Model& model, const FilterConfig& config) : model_(model) {
-    configure(config);
-  }
+  FilterCore(const Model& model, const FilterConfig& config) : model_(model) { configure(config); }
 
   // Applies a configuration and resets to its initial conditions (not counted as a reset).
   void configure(const FilterConfig& c) {
@@ -199,10 +197,10 @@ class FilterCore {
   }
 
   struct GateResult {
-    std::uint8_t mask = 0;     // rows to fuse
-    MeasurementMatrix S;       // innovation covariance of those rows, identity elsewhere
-    MeasurementMatrix L;       // its Cholesky factor
-    MeasurementVector e;       // innovation of those rows, zero elsewhere
+    std::uint8_t mask = 0;  // rows to fuse
+    MeasurementMatrix S;    // innovation covariance of those rows, identity elsewhere
+    MeasurementMatrix L;    // its Cholesky factor
+    MeasurementVector e;    // innovation of those rows, zero elsewhere
   };
 
   // Chi-square gate on the NIS (config.hpp GateConfig). If the joint test fails, rows whose own
@@ -218,7 +216,8 @@ class FilterCore {
       status_.innovation[i] = e_full(i);
       status_.innovation_variance[i] = S_full(i, i);
       status_.test_ratio[i] = e_full(i) * e_full(i) / (S_full(i, i) * gate_chi2_[0]);
-      if (row_rejections_[i] > max_rejections_) forced = static_cast<std::uint8_t>(forced | (1u << i));
+      if (row_rejections_[i] > max_rejections_)
+        forced = static_cast<std::uint8_t>(forced | (1u << i));
     }
     GateResult g;
     std::uint8_t mask = available;

@@ -13,21 +13,21 @@ namespace vse::estimator {
 // Fault and condition bits of StepStatus::faults. Stable values: they go on the bus.
 enum Fault : std::uint32_t {
   kFaultNone = 0,
-  kInputNonFinite = 1u << 0,         // delta or ax NaN/Inf: the last valid input was held
-  kInputClamped = 1u << 1,           // |delta| beyond ModelOptions::max_steering_angle
-  kMeasurementNonFinite = 1u << 2,   // a measurement flagged present was NaN/Inf: not fused
-  kLowSpeed = 1u << 3,               // kinematic lateral model (Vx below threshold)
-  kReversing = 1u << 4,              // Vx < 0 (always kinematic)
-  kFactorisationFailed = 1u << 5,    // innovation covariance not positive definite: no update
-  kCovarianceClamped = 1u << 6,      // a P diagonal hit its ceiling and was scaled back
-  kNoiseFallback = 1u << 7,          // adapted Q or R lost definiteness: fault-tolerant form used
-  kNoiseClamped = 1u << 8,           // an adapted Q or R diagonal hit a floor or ceiling
-  kGateRejected = 1u << 9,           // at least one available measurement failed the NIS gate
-  kGateOverride = 1u << 10,          // fused without gate after too many rejected steps
-  kStateNonFinite = 1u << 11,        // state or covariance became non-finite: filter was reset
-  kReset = 1u << 12,                 // the filter was reset in this step
-  kCovarianceRepaired = 1u << 13,    // UKF: P was not positive definite, jitter was added
-  kPredictOnly = 1u << 14,           // no measurement fused in this step
+  kInputNonFinite = 1u << 0,        // delta or ax NaN/Inf: the last valid input was held
+  kInputClamped = 1u << 1,          // |delta| beyond ModelOptions::max_steering_angle
+  kMeasurementNonFinite = 1u << 2,  // a measurement flagged present was NaN/Inf: not fused
+  kLowSpeed = 1u << 3,              // kinematic lateral model (Vx below threshold)
+  kReversing = 1u << 4,             // Vx < 0 (always kinematic)
+  kFactorisationFailed = 1u << 5,   // innovation covariance not positive definite: no update
+  kCovarianceClamped = 1u << 6,     // a P diagonal hit its ceiling and was scaled back
+  kNoiseFallback = 1u << 7,         // adapted Q or R lost definiteness: fault-tolerant form used
+  kNoiseClamped = 1u << 8,          // an adapted Q or R diagonal hit a floor or ceiling
+  kGateRejected = 1u << 9,          // at least one available measurement failed the NIS gate
+  kGateOverride = 1u << 10,         // fused without gate after too many rejected steps
+  kStateNonFinite = 1u << 11,       // state or covariance became non-finite: filter was reset
+  kReset = 1u << 12,                // the filter was reset in this step
+  kCovarianceRepaired = 1u << 13,   // UKF: P was not positive definite, jitter was added
+  kPredictOnly = 1u << 14,          // no measurement fused in this step
 };
 
 // Bit i of the masks below refers to measurement i (model order: Vx, r, ay).
@@ -38,14 +38,14 @@ struct StepStatus {
   std::uint32_t faults = 0;
   std::uint8_t available = 0;  // present and finite
   std::uint8_t fused = 0;
-  std::uint8_t rejected = 0;   // available but rejected by the gate
-  std::uint8_t nis_dof = 0;    // number of rows in the NIS below
+  std::uint8_t rejected = 0;  // available but rejected by the gate
+  std::uint8_t nis_dof = 0;   // number of rows in the NIS below
   std::uint16_t consecutive_rejections = 0;
   model::LateralMode mode = model::LateralMode::kDynamic;
-  T nis = T(0);                 // normalised innovation squared of the fused rows
-  T innovation[M] = {};         // y - h(x-), measurement units
+  T nis = T(0);                   // normalised innovation squared of the fused rows
+  T innovation[M] = {};           // y - h(x-), measurement units
   T innovation_variance[M] = {};  // diagonal of S
-  T test_ratio[M] = {};         // innovation^2 / (S_ii * chi2 one-dof gate); > 1 fails
+  T test_ratio[M] = {};           // innovation^2 / (S_ii * chi2 one-dof gate); > 1 fails
 
   bool has(Fault f) const { return (faults & f) != 0; }
 };

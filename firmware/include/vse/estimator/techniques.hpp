@@ -36,8 +36,8 @@ struct Technique {
     return static_cast<std::uint8_t>(static_cast<int>(filter) * 3 + static_cast<int>(adapt));
   }
   constexpr std::string_view name() const {
-    constexpr std::string_view names[] = {"EKF",  "CM-RAEKF", "MLP-RAEKF",
-                                          "UKF",  "CM-RAUKF", "MLP-RAUKF"};
+    constexpr std::string_view names[] = {"EKF", "CM-RAEKF", "MLP-RAEKF",
+                                          "UKF", "CM-RAUKF", "MLP-RAUKF"};
     return names[code()];
   }
 };

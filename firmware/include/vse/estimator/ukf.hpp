@@ -23,17 +23,17 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   using Core = FilterCore<T, ModelT, AdaptT>;
 
  public:
-  using typename Core::Input;
-  using typename Core::Measurement;
-  using typename Core::Model;
-  using typename Core::Status;
   using typename Core::GainMatrix;
   using typename Core::GateResult;
+  using typename Core::Input;
+  using typename Core::Measurement;
   using typename Core::MeasurementJacobian;
   using typename Core::MeasurementMatrix;
   using typename Core::MeasurementVector;
+  using typename Core::Model;
   using typename Core::StateMatrix;
   using typename Core::StateVector;
+  using typename Core::Status;
   static constexpr int N = Core::N;
   static constexpr int M = Core::M;
   static constexpr int kSigmaPoints = 2 * N + 1;
@@ -56,7 +56,6 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   T weight() const { return wi_; }
 
   const Status& step(const Input& u, const Measurement& y) {
-
     const auto ctx = this->beginStep(u);
 
     // Sigma points of the posterior (eq 33, 37), propagated through f (eq 38).
@@ -116,9 +115,9 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
         Eigen::Matrix<T, M, N> Kt = Pxy.transpose();
         choleskySolve(g.L, Kt);
         const GainMatrix K = Kt.transpose();
-        this->x_ += K * g.e;                                   // eq 46
+        this->x_ += K * g.e;  // eq 46
         const StateMatrix P_prior = this->P_;
-        this->P_ = P_prior - K * g.S * K.transpose();          // eq 47 (sign corrected)
+        this->P_ = P_prior - K * g.S * K.transpose();  // eq 47 (sign corrected)
         symmetrize(this->P_);
         adaptAfterUpdate(g, K, L);
       }
@@ -128,8 +127,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   }
 
  private:
-  StateVector propagate(const typename Model::Context& ctx,
-                                       const StateVector& z) const {
+  StateVector propagate(const typename Model::Context& ctx, const StateVector& z) const {
     return this->fromSI(this->model_.transition(ctx, this->toSI(z), this->dt_));
   }
 
@@ -148,8 +146,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
 
   // CM: Kq = K, Kr = I (eq 58-61 reduce to the EKF form, noise_adaptation.hpp).
   // MLP: the EM gains Gq = Q P-^-1 K and Gr = R S^-1 (eq 65-67, one EM iteration a step).
-  void adaptAfterUpdate(const GateResult& g, const GainMatrix& K,
-                        const StateMatrix& L_prior) {
+  void adaptAfterUpdate(const GateResult& g, const GainMatrix& K, const StateMatrix& L_prior) {
     if constexpr (Core::Adaptation::kKind == AdaptationKind::kCovarianceMatching) {
       this->adapt({g.e, g.S, K, MeasurementMatrix::Identity(), g.mask});
     } else if constexpr (Core::Adaptation::kKind == AdaptationKind::kMaximumLikelihood) {

@@ -30,13 +30,13 @@ namespace vse::model {
 enum class LateralMode : std::uint8_t { kDynamic = 0, kKinematic = 1 };
 
 struct ModelOptions {
-  double low_speed_threshold = 3.0;   // m/s: below it, kinematic mode (see file comment)
-  double low_speed_hysteresis = 0.5;  // m/s: back to dynamic above threshold + this
+  double low_speed_threshold = 3.0;      // m/s: below it, kinematic mode (see file comment)
+  double low_speed_hysteresis = 0.5;     // m/s: back to dynamic above threshold + this
   double kinematic_time_constant = 0.1;  // s: relaxation of Vy, r to their kinematic values
-  double max_steering_angle = 1.0;    // rad road wheel: inputs beyond it are clamped
+  double max_steering_angle = 1.0;       // rad road wheel: inputs beyond it are clamped
   // Guard for sigma points or linearisation points that dip below the threshold while the mean
   // is in dynamic mode: slip angles divide by max(Vx, this), never by less.
-  double min_divisor_speed = 0.5;     // m/s
+  double min_divisor_speed = 0.5;  // m/s
 };
 
 template <typename T>

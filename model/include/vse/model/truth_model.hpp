@@ -25,7 +25,7 @@ struct TruthOptions {
   double drive_front_share = 0.6;   // share of a positive longitudinal force on the front axle
   double brake_front_share = 0.65;  // share of a braking force on the front axle
   bool friction_circle = true;
-  double min_speed = 1.0;           // m/s: slip angles divide by max(Vx, this)
+  double min_speed = 1.0;  // m/s: slip angles divide by max(Vx, this)
 };
 
 struct TruthState {

@@ -22,12 +22,12 @@ namespace vse::model {
 
 enum class VehicleFileError : std::uint8_t {
   kNone,
-  kSyntax,          // no '=' or an empty key or value
+  kSyntax,  // no '=' or an empty key or value
   kUnknownKey,
   kBadNumber,
-  kOutOfRange,      // not finite, or outside the key's physical range
+  kOutOfRange,  // not finite, or outside the key's physical range
   kDuplicateKey,
-  kMissingKey,      // a required key is absent (line = 0)
+  kMissingKey,           // a required key is absent (line = 0)
   kIncompleteStiffness,  // cf without cr or the other way round (line = 0)
 };
 
@@ -40,14 +40,22 @@ struct VehicleFileResult {
 
 inline const char* describe(VehicleFileError e) {
   switch (e) {
-    case VehicleFileError::kNone: return "ok";
-    case VehicleFileError::kSyntax: return "expected 'key = value'";
-    case VehicleFileError::kUnknownKey: return "unknown key";
-    case VehicleFileError::kBadNumber: return "not a number";
-    case VehicleFileError::kOutOfRange: return "value out of range";
-    case VehicleFileError::kDuplicateKey: return "key given twice";
-    case VehicleFileError::kMissingKey: return "missing required key";
-    case VehicleFileError::kIncompleteStiffness: return "cf and cr must be given together";
+    case VehicleFileError::kNone:
+      return "ok";
+    case VehicleFileError::kSyntax:
+      return "expected 'key = value'";
+    case VehicleFileError::kUnknownKey:
+      return "unknown key";
+    case VehicleFileError::kBadNumber:
+      return "not a number";
+    case VehicleFileError::kOutOfRange:
+      return "value out of range";
+    case VehicleFileError::kDuplicateKey:
+      return "key given twice";
+    case VehicleFileError::kMissingKey:
+      return "missing required key";
+    case VehicleFileError::kIncompleteStiffness:
+      return "cf and cr must be given together";
   }
   return "?";
 }
@@ -55,8 +63,10 @@ inline const char* describe(VehicleFileError e) {
 namespace detail {
 
 inline std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -68,17 +78,33 @@ struct KeySpec {
 
 // Index order is used by parseVehicleFile's assignment switch.
 inline constexpr KeySpec kKeys[] = {
-    {"mass", 1.0, 1e6, true},          {"yaw_inertia", 1.0, 1e8, true},
-    {"lf", 0.01, 20.0, true},          {"lr", 0.01, 20.0, true},
-    {"cg_height", 0.0, 10.0, true},    {"mu", 0.01, 2.0, false},
-    {"steering_ratio", 1.0, 100.0, false}, {"tires_per_axle", 1.0, 8.0, false},
-    {"cf", 1.0, 1e8, false},           {"cr", 1.0, 1e8, false},
-    {"a0", -1e6, 1e6, false}, {"a1", -1e6, 1e6, false}, {"a2", -1e6, 1e6, false},
-    {"a3", -1e6, 1e6, false}, {"a4", 1e-6, 1e6, false}, {"a5", -1e6, 1e6, false},
-    {"a6", -1e6, 1e6, false}, {"a7", -1e6, 1e6, false},
-    {"b0", -1e6, 1e6, false}, {"b1", -1e6, 1e6, false}, {"b2", -1e6, 1e6, false},
-    {"b3", -1e6, 1e6, false}, {"b4", -1e6, 1e6, false}, {"b5", -1e6, 1e6, false},
-    {"b6", -1e6, 1e6, false}, {"b7", -1e6, 1e6, false}, {"b8", -1e6, 1e6, false},
+    {"mass", 1.0, 1e6, true},
+    {"yaw_inertia", 1.0, 1e8, true},
+    {"lf", 0.01, 20.0, true},
+    {"lr", 0.01, 20.0, true},
+    {"cg_height", 0.0, 10.0, true},
+    {"mu", 0.01, 2.0, false},
+    {"steering_ratio", 1.0, 100.0, false},
+    {"tires_per_axle", 1.0, 8.0, false},
+    {"cf", 1.0, 1e8, false},
+    {"cr", 1.0, 1e8, false},
+    {"a0", -1e6, 1e6, false},
+    {"a1", -1e6, 1e6, false},
+    {"a2", -1e6, 1e6, false},
+    {"a3", -1e6, 1e6, false},
+    {"a4", 1e-6, 1e6, false},
+    {"a5", -1e6, 1e6, false},
+    {"a6", -1e6, 1e6, false},
+    {"a7", -1e6, 1e6, false},
+    {"b0", -1e6, 1e6, false},
+    {"b1", -1e6, 1e6, false},
+    {"b2", -1e6, 1e6, false},
+    {"b3", -1e6, 1e6, false},
+    {"b4", -1e6, 1e6, false},
+    {"b5", -1e6, 1e6, false},
+    {"b6", -1e6, 1e6, false},
+    {"b7", -1e6, 1e6, false},
+    {"b8", -1e6, 1e6, false},
 };
 inline constexpr int kKeyCount = sizeof(kKeys) / sizeof(kKeys[0]);
 
@@ -91,16 +117,36 @@ inline void assign(VehicleParams& p, int index, double v, double& cf, double& cr
       &p.tire_longitudinal.b3, &p.tire_longitudinal.b4, &p.tire_longitudinal.b5,
       &p.tire_longitudinal.b6, &p.tire_longitudinal.b7, &p.tire_longitudinal.b8};
   switch (index) {
-    case 0: p.mass = v; break;
-    case 1: p.yaw_inertia = v; break;
-    case 2: p.lf = v; break;
-    case 3: p.lr = v; break;
-    case 4: p.cg_height = v; break;
-    case 5: p.mu = v; break;
-    case 6: p.steering_ratio = v; break;
-    case 7: p.tires_per_axle = static_cast<int>(v); break;
-    case 8: cf = v; break;
-    case 9: cr = v; break;
+    case 0:
+      p.mass = v;
+      break;
+    case 1:
+      p.yaw_inertia = v;
+      break;
+    case 2:
+      p.lf = v;
+      break;
+    case 3:
+      p.lr = v;
+      break;
+    case 4:
+      p.cg_height = v;
+      break;
+    case 5:
+      p.mu = v;
+      break;
+    case 6:
+      p.steering_ratio = v;
+      break;
+    case 7:
+      p.tires_per_axle = static_cast<int>(v);
+      break;
+    case 8:
+      cf = v;
+      break;
+    case 9:
+      cr = v;
+      break;
     default:
       if (index < 18) {
         *lateral[index - 10] = v;

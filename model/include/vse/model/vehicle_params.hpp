@@ -40,14 +40,14 @@ enum class StiffnessSource {
 };
 
 struct VehicleParams {
-  double mass = 1420.0;         // kg        (table 3)
-  double yaw_inertia = 1660.0;  // kg m^2    (table 3)
-  double lf = 1.01;             // m, CG to front axle (table 3)
-  double lr = 1.56;             // m, CG to rear axle  (table 3)
-  double cg_height = 0.709;     // m         (table 3)
-  double mu = 1.0;              // road friction, scales the Magic Formula's D
-  double steering_ratio = 16.0; // handwheel / road-wheel angle (NOTES section 4)
-  int tires_per_axle = 2;       // the Pacejka set describes one tire; an axle has two
+  double mass = 1420.0;          // kg        (table 3)
+  double yaw_inertia = 1660.0;   // kg m^2    (table 3)
+  double lf = 1.01;              // m, CG to front axle (table 3)
+  double lr = 1.56;              // m, CG to rear axle  (table 3)
+  double cg_height = 0.709;      // m         (table 3)
+  double mu = 1.0;               // road friction, scales the Magic Formula's D
+  double steering_ratio = 16.0;  // handwheel / road-wheel angle (NOTES section 4)
+  int tires_per_axle = 2;        // the Pacejka set describes one tire; an axle has two
 
   PacejkaLateral tire_lateral{};
   PacejkaLongitudinal tire_longitudinal{};
@@ -65,7 +65,9 @@ struct VehicleParams {
 
 // The paper's car (table 3) and tire (table 1); the estimator's stiffness is the truth tire's
 // slope at zero slip, so the two models agree for small slip angles.
-constexpr VehicleParams paperVehicle() { return VehicleParams{}; }
+constexpr VehicleParams paperVehicle() {
+  return VehicleParams{};
+}
 
 // The paper's literal tire constants, C = k1 * Fz with k1 = 360 (eq 10-12, section 5). They mix
 // kN and degrees with N and radians: the result is 17.45x too stiff (NOTES section 2). Kept so

@@ -1,0 +1,51 @@
+// The paper's tunables (x0 with 50 kN force guesses, Q0 = R0 = 0.64 I, UKF alpha 0.005) against
+// the default preset, on the committed example log: both run finite; the default is more
+// accurate, and the paper preset's R0 (0.8 rad/s sigma on a yaw-rate sensor good to 3e-3) shows
+// as a NIS far below its expected 3.
+#include <gtest/gtest.h>
+
+#include "run_estimator.hpp"
+#include "sensor_log.hpp"
+
+namespace {
+
+using namespace vse;
+
+double rmse(const std::vector<tools::EstimateRow>& est, const tools::SensorLog& log,
+            const char* column, int state) {
+  const int col = log.extraColumn(column);
+  EXPECT_GE(col, 0);
+  double s = 0.0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double v = state < 0 ? est[i].beta : est[i].x[state];
+    const double d = v - log.rows[i].extra[static_cast<std::size_t>(col)];
+    s += d * d;
+  }
+  return std::sqrt(s / static_cast<double>(est.size()));
+}
+
+TEST(Presets, DefaultBeatsThePapersTunablesOnTheExampleLog) {
+  std::string text, error;
+  ASSERT_TRUE(tools::readText(std::string(VSE_TEST_DATA_DIR) + "/example_sine.csv", text, error));
+  tools::SensorLog log;
+  tools::ParseError perr;
+  ASSERT_TRUE(tools::parseSensorLog(text, log, perr));
+  for (auto filter : {estimator::FilterKind::kEkf, estimator::FilterKind::kUkf}) {
+    const estimator::Technique t{filter, estimator::AdaptKind::kNone};
+    estimator::FilterConfig paper = estimator::paperConfig(), sane = estimator::defaultConfig();
+    paper.dt = sane.dt = tools::meanPeriod(log);
+    const auto p = tools::runTechnique(t, false, log, tools::withInitialSpeed(paper, log));
+    const auto d = tools::runTechnique(t, false, log, tools::withInitialSpeed(sane, log));
+    const double beta_paper = rmse(p, log, "beta_true", -1),
+                 beta_default = rmse(d, log, "beta_true", -1);
+    double nis_paper = 0.0;
+    for (const auto& e : p) nis_paper += e.nis / static_cast<double>(p.size());
+    std::printf("%s: beta RMSE paper preset %.2e rad, default %.2e rad; paper mean NIS %.3f\n",
+                std::string(t.name()).c_str(), beta_paper, beta_default, nis_paper);
+    EXPECT_LT(beta_default, beta_paper) << t.name();
+    EXPECT_LT(nis_paper, 0.1) << t.name() << ": R0 = 0.64 I overstates the sensor noise";
+    for (const auto& e : p) ASSERT_TRUE(std::isfinite(e.beta));
+  }
+}
+
+}  // namespace
