@@ -102,10 +102,26 @@ bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling) 
   return changed;
 }
 
+// Positive definite with a margin: every Cholesky pivot at least `relative_margin` of its
+// diagonal entry (for two variables, a correlation of at most sqrt(1 - margin)). A matrix that
+// is definite only by a rounding error fails, so that sums built from it (S = H P H' + R) stay
+// factorisable, in float too.
 template <typename T, int N>
-bool isPositiveDefinite(const Eigen::Matrix<T, N, N>& A) {
-  Eigen::Matrix<T, N, N> L;
-  return cholesky(A, L);
+bool isPositiveDefinite(const Eigen::Matrix<T, N, N>& A, T relative_margin = T(0)) {
+  using std::sqrt;
+  Eigen::Matrix<T, N, N> L = Eigen::Matrix<T, N, N>::Zero();
+  for (int j = 0; j < N; ++j) {
+    T d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > relative_margin * A(j, j)) || !(d > T(0)) || !std::isfinite(d)) return false;
+    L(j, j) = sqrt(d);
+    for (int i = j + 1; i < N; ++i) {
+      T s = A(i, j);
+      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      L(i, j) = s / L(j, j);
+    }
+  }
+  return true;
 }
 
 }  // namespace vse::estimator

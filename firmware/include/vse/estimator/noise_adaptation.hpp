@@ -16,7 +16,7 @@
 // The record carries the gains (Kq = K, Kr = I for all but the MLP-UKF), so one policy serves
 // both filters.
 //
-// Definiteness: a candidate is checked by Cholesky after the floors are applied.
+// Definiteness: a candidate is checked by Cholesky, with a margin, after the floors are applied.
 //   CM, when it fails, uses the paper's fault-tolerant biased forms (eq 56-57), which are
 //   positive (semi)definite by construction:
 //        R+ = (1-d) R + d (diag(e e') + H P- H'),   Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
@@ -62,6 +62,12 @@ struct NoiseLimits {
   bool adapt_r = true;
 };
 
+// An adapted Q or R must pass Cholesky with every pivot at least this fraction of its diagonal
+// (linalg.hpp): no correlation closer to +-1 than 0.99995. Without the margin, the float MLP-RAEKF
+// once adapted an R with an r-ay correlation of -0.99999 that passed, and the S built from it
+// then failed to factorise (tests/robustness_test.cpp, reversing).
+inline constexpr double kDefinitenessMargin = 1e-4;
+
 namespace detail {
 
 template <typename T, int M>
@@ -91,7 +97,7 @@ bool boundAndCheck(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling,
                    std::uint32_t& faults) {
   symmetrize(A);
   if (clampDiagonal(A, floor, ceiling)) faults |= kNoiseClamped;
-  return isPositiveDefinite(A);
+  return isPositiveDefinite(A, T(kDefinitenessMargin));
 }
 
 template <typename T, int N>
@@ -222,7 +228,9 @@ class MaximumLikelihoodWindow {
       r_new = R;
       detail::mergeFused<T, M>(r_new, detail::diagonalOf(candidate), usable);
       detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
-      if (!isPositiveDefinite(r_new)) r_new = detail::diagonalOf(r_new);  // old R was correlated
+      if (!isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
+        r_new = detail::diagonalOf(r_new);  // the kept part of the old R was too correlated
+      }
       detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
       faults |= kNoiseFallback;
     }
