@@ -92,12 +92,14 @@ TYPED_TEST(Robustness, ReversingIsFlaggedAndFinite) {
   }
   EXPECT_TRUE(f.status().has(kReversing));
   EXPECT_TRUE(f.status().has(kLowSpeed));
-  // Measured weaknesses of this (physically inconsistent: 0.1 rad of steer with zero r and ay)
-  // scenario, reported in the issue: the float CM-RAUKF resets once near Vx = 0.16 m/s, and the
-  // MLP-RAUKF lags the ramp (about -0.9 of the -3 m/s at the end). A reset must be reported; the
-  // estimate must end in reverse.
-  if ((faults & kStateNonFinite) != 0) {
-    EXPECT_GE(f.status().reset_count, 1u);
+  // No technique resets here. The MLP-RAUKF (EM form) lags, and the test pins only that its
+  // estimate ends in reverse: this noiseless input drives its Q to the floors, the Vx innovation
+  // at the switch to the kinematic model then drives R_vx to its ceiling, and the EM update of Q,
+  // proportional to Q itself, cannot grow back from the floor (it ends near -0.9 of -3 m/s).
+  // Reported in the issue; every other technique ends within 0.01 m/s of -3.
+  EXPECT_FALSE(faults & kReset);
+  if (!std::is_same_v<TypeParam, MlpRaukf<float>> && !std::is_same_v<TypeParam, MlpRaukf<double>>) {
+    EXPECT_NEAR(static_cast<double>(f.state()(0)), -3.0, 0.05);
   }
   EXPECT_LT(static_cast<double>(f.state()(0)), 0.0) << "the estimate follows into reverse";
   this->expectHealthy(f, "reversing");

@@ -279,13 +279,15 @@ class FilterCore {
     return false;
   }
 
+  // Resets after a non-finite state or an unrepairable P. kStateNonFinite says which of the two.
   void resetAfterFault(const Measurement& y) {
+    const bool non_finite = !x_.allFinite() || !P_.allFinite();
     StateVector x0 = x0_;
     if ((status_.available & 1u) != 0) x0(0) = y.value(0) / scale(0);
     restart(x0);
     ++status_.reset_count;
     status_.steps_since_reset = 0;
-    status_.faults |= kStateNonFinite | kReset;
+    status_.faults |= kReset | (non_finite ? kStateNonFinite : 0u);
   }
 
   std::uint32_t adapt(const InnovationRecord<T, N, M>& record) {

@@ -7,9 +7,9 @@
 // the first set through h ignores Q in its update). Means and covariances are accumulated as
 // deviations from the central point, which is algebraically the same as eq 39-44 but does not
 // lose digits to the huge cancelling weights of small alpha (the paper's alpha = 0.005 gives
-// W0m of about -4e4). The covariance update is eq 47 with the sign corrected,
-// P = P- - K S K'; P is symmetrised after predict and update, and a P that fails its Cholesky
-// factorisation gets a small diagonal jitter (kCovarianceRepaired) or, failing that, a reset.
+// W0m of about -4e4). The covariance update is eq 47 with the sign corrected, in Joseph form
+// (josephUpdate); P is symmetrised after predict and update, and a P that fails its Cholesky
+// factorisation gets a relative diagonal jitter (kCovarianceRepaired) or, failing that, a reset.
 #pragma once
 
 #include <cmath>
@@ -116,8 +116,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
         choleskySolve(g.L, Kt);
         const GainMatrix K = Kt.transpose();
         this->x_ += K * g.e;  // eq 46
-        const StateMatrix P_prior = this->P_;
-        this->P_ = P_prior - K * g.S * K.transpose();  // eq 47 (sign corrected)
+        josephUpdate(K, Pxy, g, L);
         symmetrize(this->P_);
         adaptAfterUpdate(g, K, L);
       }
@@ -131,14 +130,30 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
     return this->fromSI(this->model_.transition(ctx, this->toSI(z), this->dt_));
   }
 
-  // Cholesky factor of P; on failure adds a jitter of 1e-9 of P0's diagonal and tries again,
-  // then resets the filter (the step ends there, reported by kReset).
+  // Eq 47 with its sign corrected, P = P- - K S K', evaluated in Joseph form so that rounding
+  // cannot make it indefinite (float lost definiteness here near standstill, where Vx and the
+  // forces are almost perfectly correlated): with the statistical linearisation
+  // H = Pxy' P-^-1 and R_eff = S - H P- H' (R plus the measurement spread that H does not
+  // explain), (I - K H) P- (I - K H)' + K R_eff K' equals P- - K S K' exactly in exact
+  // arithmetic and is a sum of positive semidefinite terms.
+  void josephUpdate(const GainMatrix& K, const GainMatrix& Pxy, const GateResult& g,
+                    const StateMatrix& L_prior) {
+    GainMatrix Ht = Pxy;  // P-^-1 Pxy = H'
+    choleskySolve(L_prior, Ht);
+    const Eigen::Matrix<T, M, N> H = Ht.transpose();
+    MeasurementMatrix R_eff = g.S - H * this->P_ * Ht;
+    detail::maskSymmetric(R_eff, g.mask);
+    symmetrize(R_eff);
+    StateMatrix IKH = -K * H;
+    IKH.diagonal().array() += T(1);
+    this->P_ = IKH * this->P_ * IKH.transpose() + K * R_eff * K.transpose();
+  }
+
+  // Cholesky factor of P; if rounding cost P its definiteness, the core's relative jitter
+  // repairs it (kCovarianceRepaired); failing that the filter resets (the step ends there).
   bool factorCovariance(StateMatrix& L, const Measurement& y) {
     if (cholesky(this->P_, L)) return true;
-    this->status_.faults |= kCovarianceRepaired;
-    symmetrize(this->P_);
-    this->P_.diagonal() += T(1e-9) * this->P0_.diagonal();
-    if (cholesky(this->P_, L)) return true;
+    if (this->ensurePositiveDefinite() && cholesky(this->P_, L)) return true;
     this->resetAfterFault(y);
     this->status_.faults |= kPredictOnly;
     return false;
