@@ -1,9 +1,14 @@
 # Host tools. They may allocate and do I/O; the estimator they drive may not.
 add_library(vse_tools_common STATIC
+  common/maneuver.cpp
   common/sensor_log.cpp
+  common/simulator.cpp
   common/vehicle_loader.cpp)
 target_include_directories(vse_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(vse_tools_common PUBLIC vse_estimator PRIVATE vse_warnings)
 
 add_executable(vse-estimate vse-estimate/main.cpp)
 target_link_libraries(vse-estimate PRIVATE vse_tools_common vse_warnings)
+
+add_executable(vse-sim vse-sim/main.cpp)
+target_link_libraries(vse-sim PRIVATE vse_tools_common vse_warnings)

@@ -1,0 +1,152 @@
+#include "simulator.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "gaussian_noise.hpp"
+#include "vse/model/single_track_model.hpp"
+
+namespace vse::tools {
+
+namespace {
+
+// The truth's state and what the sensors see of it at one instant.
+struct TruthSnapshot {
+  double vx, vy, r, fxf, fxr, ax, ay;
+};
+
+class MagicFormulaTruth {
+ public:
+  MagicFormulaTruth(const SimulationConfig& c) : model_(c.car, c.truth_options) {
+    s_.vx = c.initial_speed;
+  }
+  TruthSnapshot snapshot(const DriverInput& in) const {
+    const model::TruthForces f = model_.forces(s_, in.delta, in.ax);
+    return {s_.vx, s_.vy, s_.r, f.fxf, f.fxr, f.ax, f.ay};
+  }
+  void step(const DriverInput& in, double h) { s_ = model_.step(s_, in.delta, in.ax, h); }
+
+ private:
+  model::TruthModel model_;
+  model::TruthState s_;
+};
+
+// The estimator's own model as the truth. Axle forces as in the Magic Formula truth (the same
+// split of m * ax), without a friction limit.
+class MatchedTruth {
+ public:
+  using Model = model::SingleTrackModel<double>;
+  MatchedTruth(const SimulationConfig& c)
+      : model_(c.car, model::ModelOptions{}), options_(c.truth_options), mass_(c.car.mass) {
+    x_ << c.initial_speed, 0.0, 0.0, 0.0, 0.0;
+  }
+  TruthSnapshot snapshot(const DriverInput& in) const {
+    const Model::State x = withForces(x_, in);
+    const Model::Context ctx = context(in, x);
+    const Model::State g = model_.derivative(ctx, x);
+    const double ax = g(0) - x(1) * x(2);  // body-frame acceleration: dVx - Vy r
+    return {x(0), x(1), x(2), x(3), x(4), ax, model_.lateralAcceleration(ctx, x)};
+  }
+  void step(const DriverInput& in, double h) {
+    const Model::State x = withForces(x_, in);
+    const Model::Context ctx = context(in, x);
+    const Model::State k1 = model_.derivative(ctx, x);
+    const Model::State k2 = model_.derivative(ctx, x + 0.5 * h * k1);
+    const Model::State k3 = model_.derivative(ctx, x + 0.5 * h * k2);
+    const Model::State k4 = model_.derivative(ctx, x + h * k3);
+    x_ = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+
+ private:
+  Model::Context context(const DriverInput& in, const Model::State& x) const {
+    return model_.context(Model::Input(in.delta, in.ax), x(0), model::LateralMode::kDynamic);
+  }
+  Model::State withForces(Model::State x, const DriverInput& in) const {
+    const double total = mass_ * in.ax;
+    const double front = in.ax >= 0.0 ? options_.drive_front_share : options_.brake_front_share;
+    x(3) = total * front;
+    x(4) = total * (1.0 - front);
+    return x;
+  }
+  Model model_;
+  model::TruthOptions options_;
+  double mass_;
+  Model::State x_;
+};
+
+template <typename Truth>
+std::vector<SimulatedSample> run(Truth truth, const Maneuver& m, const SimulationConfig& c) {
+  GaussianNoise noise(c.seed);
+  const long samples = std::lround(c.duration / c.period);
+  const long sub = std::max(1L, std::lround(c.period / c.fine_step));
+  const double h = c.period / static_cast<double>(sub);
+  std::vector<SimulatedSample> out;
+  out.reserve(static_cast<std::size_t>(samples + 1));
+  for (long k = 0; k <= samples; ++k) {
+    const double t = static_cast<double>(k) * c.period;
+    const DriverInput in = m.at(t);
+    const TruthSnapshot s = truth.snapshot(in);
+    SimulatedSample o{};
+    o.t = t;
+    o.delta_true = in.delta;
+    o.ax_true = s.ax;
+    o.vx_true = s.vx;
+    o.vy_true = s.vy;
+    o.r_true = s.r;
+    o.fxf_true = s.fxf;
+    o.fxr_true = s.fxr;
+    o.ay_true = s.ay;
+    o.beta_true = std::atan2(s.vy, s.vx);
+    o.delta = in.delta + c.noise.delta * noise.normal();
+    o.ax = s.ax + c.errors.bias_ax + c.noise.ax * noise.normal();
+    o.vx = (1.0 + c.errors.vx_scale) * s.vx + c.noise.vx * noise.normal();
+    o.r = s.r + c.errors.bias_r + c.noise.r * noise.normal();
+    o.ay = s.ay + c.errors.bias_ay + c.noise.ay * noise.normal();
+    out.push_back(o);
+    for (long j = 0; j < sub; ++j) truth.step(m.at(t + static_cast<double>(j) * h), h);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SimulatedSample> simulate(const Maneuver& maneuver, const SimulationConfig& config) {
+  if (config.truth == TruthMode::kMatched) return run(MatchedTruth(config), maneuver, config);
+  return run(MagicFormulaTruth(config), maneuver, config);
+}
+
+std::string toCsv(const std::vector<SimulatedSample>& samples) {
+  std::string out =
+      "t,delta,ax,vx,r,ay,vx_true,vy_true,r_true,fxf_true,fxr_true,beta_true,ay_true\n";
+  char line[512];
+  for (const SimulatedSample& s : samples) {
+    std::snprintf(line, sizeof line,
+                  "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.t,
+                  s.delta, s.ax, s.vx, s.r, s.ay, s.vx_true, s.vy_true, s.r_true, s.fxf_true,
+                  s.fxr_true, s.beta_true, s.ay_true);
+    out += line;
+  }
+  return out;
+}
+
+SensorLog toSensorLog(const std::vector<SimulatedSample>& samples) {
+  SensorLog log;
+  log.extra_columns = {"vx_true",  "vy_true",   "r_true", "fxf_true",
+                       "fxr_true", "beta_true", "ay_true"};
+  log.rows.reserve(samples.size());
+  for (const SimulatedSample& s : samples) {
+    SensorRow row;
+    row.t = s.t;
+    row.delta = s.delta;
+    row.ax = s.ax;
+    row.meas[0] = s.vx;
+    row.meas[1] = s.r;
+    row.meas[2] = s.ay;
+    row.present = 0b111;
+    row.extra = {s.vx_true, s.vy_true, s.r_true, s.fxf_true, s.fxr_true, s.beta_true, s.ay_true};
+    log.rows.push_back(std::move(row));
+  }
+  return log;
+}
+
+}  // namespace vse::tools
