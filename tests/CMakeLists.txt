@@ -17,7 +17,8 @@ add_executable(vse_unit_tests
   determinism_test.cpp
   parsers_test.cpp
   presets_test.cpp
-  simulation_test.cpp)
+  simulation_test.cpp
+  metrics_test.cpp)
 target_include_directories(vse_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
 target_link_libraries(vse_unit_tests PRIVATE vse_estimator vse_tools_common GTest::gtest_main vse_warnings)
 target_compile_definitions(vse_unit_tests PRIVATE VSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -60,3 +61,12 @@ add_test(NAME cli_bad_vehicle_names_the_line
     -DEXPECT=bad_vehicle.txt:3:\ unknown\ key\ 'wheelbase' -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAKE_CURRENT_SOURCE_DIR}/data/sedan_vehicle.txt
   --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv --output ${CMAKE_CURRENT_BINARY_DIR}/sedan_out.csv)
+
+# Evaluation regression: vse-eval's subset (matched truth, sine, seed 1, all techniques) must
+# equal the committed reference; a change to the filters that moves these numbers updates it
+# deliberately (tests/data/README.md).
+add_test(NAME eval_regression_subset
+  COMMAND ${CMAKE_COMMAND} -DEVAL=$<TARGET_FILE:vse-eval>
+    -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/eval_subset.md
+    -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/eval_subset.md
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_eval_subset.cmake)

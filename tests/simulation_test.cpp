@@ -104,11 +104,16 @@ TEST(Maneuver, SlalomFrequencyFromConeSpacing) {
 
 TEST(Maneuver, AxPhases) {
   EXPECT_EQ(Maneuver::standardAx(0.5), 0.0);
-  EXPECT_EQ(Maneuver::standardAx(2.0), 1.0);   // acceleration
-  EXPECT_EQ(Maneuver::standardAx(5.0), 0.0);   // constant speed
-  EXPECT_EQ(Maneuver::standardAx(7.0), -2.0);  // braking
-  EXPECT_EQ(Maneuver::standardAx(9.0), -0.5);  // coasting
-  EXPECT_EQ(Maneuver::standardAx(15.0), 0.0);
+  EXPECT_EQ(Maneuver::standardAx(1.5), 1.0);    // acceleration
+  EXPECT_EQ(Maneuver::standardAx(5.0), 0.0);    // constant speed through the transient manoeuvres
+  EXPECT_EQ(Maneuver::standardAx(11.0), -2.0);  // braking
+  EXPECT_EQ(Maneuver::standardAx(13.0), -0.5);  // coasting
+  EXPECT_EQ(Maneuver::standardAx(16.0), 0.0);
+  // The transient manoeuvres end before the braking starts.
+  for (const char* name : {"dlc", "fishhook", "slalom"}) {
+    const Maneuver m = builtIn(name);
+    for (double t = 10.0; t < 20.0; t += 0.01) ASSERT_EQ(m.steer(t), 0.0) << name << " at " << t;
+  }
 }
 
 TEST(Maneuver, ProfileInterpolatesAndRejectsBadLines) {

@@ -12,3 +12,6 @@ target_link_libraries(vse-estimate PRIVATE vse_tools_common vse_warnings)
 
 add_executable(vse-sim vse-sim/main.cpp)
 target_link_libraries(vse-sim PRIVATE vse_tools_common vse_warnings)
+
+add_executable(vse-eval vse-eval/main.cpp)
+target_link_libraries(vse-eval PRIVATE vse_tools_common vse_warnings)

@@ -25,10 +25,10 @@ double Maneuver::steadyStateSteer(const model::VehicleParams& car, double speed,
 
 double Maneuver::standardAx(double t) {
   if (t < 1.0) return 0.0;
-  if (t < 3.0) return 1.0;
-  if (t < 6.0) return 0.0;
-  if (t < 8.0) return -2.0;
-  if (t < 11.0) return -0.5;
+  if (t < 2.0) return 1.0;
+  if (t < 10.0) return 0.0;
+  if (t < 12.0) return -2.0;
+  if (t < 15.0) return -0.5;
   return 0.0;
 }
 

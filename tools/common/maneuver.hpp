@@ -22,8 +22,10 @@
 //             30 m/s; NOTES section 4)
 //
 // The ax profile is the same for all built-ins, with constant, acceleration and deceleration
-// phases as in the paper: 0 until 1 s, +1.0 m/s^2 to 3 s, 0 to 6 s, -2.0 m/s^2 (braking, in the
-// turn for most manoeuvres) to 8 s, -0.5 m/s^2 (coasting) to 11 s, 0 after.
+// phases as in the paper: 0 until 1 s, +1.0 m/s^2 to 2 s, 0 to 10 s, -2.0 m/s^2 (braking) to
+// 12 s, -0.5 m/s^2 (coasting) to 15 s, 0 after. The transient manoeuvres (dlc, fishhook, slalom)
+// are over by 10 s, so they run at constant speed as their standards prescribe; the sine and the
+// J-turn, whose steering lasts, get braking and coasting in the turn.
 #pragma once
 
 #include <string>

@@ -2,6 +2,8 @@
 // evaluation share.
 #pragma once
 
+#include <Eigen/Dense>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +18,7 @@ struct EstimateRow {
   double beta = 0.0;  // rad
   double sd[5] = {};  // one-sigma of x
   double nis = 0.0;
+  double nees = 0.0;  // against the truth, if runFilter was given one (5 dof)
   std::uint32_t faults = 0;
   std::uint8_t fused = 0;
   std::uint8_t rejected = 0;
@@ -40,8 +43,12 @@ inline estimator::FilterConfig withInitialSpeed(estimator::FilterConfig config,
   return config;
 }
 
+// One truth state per log row (vx, vy, r, fxf, fxr), for the NEES.
+using TruthStates = std::vector<std::array<double, 5>>;
+
 template <typename Filter>
-std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::FilterConfig& config) {
+std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::FilterConfig& config,
+                                   const TruthStates* truth = nullptr) {
   using T = typename Filter::Scalar;
   Filter filter(config);
   std::vector<EstimateRow> out;
@@ -60,6 +67,13 @@ std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::Filter
       e.sd[i] = static_cast<double>(filter.standardDeviation(i));
     }
     e.beta = static_cast<double>(filter.sideslip());
+    if (truth != nullptr) {
+      const std::array<double, 5>& xt = (*truth)[out.size()];
+      Eigen::Matrix<double, 5, 1> err;
+      for (int i = 0; i < 5; ++i) err(i) = e.x[i] - xt[static_cast<std::size_t>(i)];
+      const Eigen::Matrix<double, 5, 5> P = filter.covariance().template cast<double>();
+      e.nees = err.dot(P.ldlt().solve(err));
+    }
     e.nis = static_cast<double>(status.nis);
     e.faults = status.faults;
     e.fused = status.fused;
@@ -73,8 +87,9 @@ std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::Filter
 // Runtime selection of technique and scalar type.
 inline std::vector<EstimateRow> runTechnique(estimator::Technique technique, bool single_precision,
                                              const SensorLog& log,
-                                             const estimator::FilterConfig& config) {
-  auto run = [&]<typename Filter>() { return runFilter<Filter>(log, config); };
+                                             const estimator::FilterConfig& config,
+                                             const TruthStates* truth = nullptr) {
+  auto run = [&]<typename Filter>() { return runFilter<Filter>(log, config, truth); };
   if (single_precision) return estimator::withTechnique<float>(technique, run);
   return estimator::withTechnique<double>(technique, run);
 }

@@ -1,0 +1,10 @@
+# Runs vse-eval --subset and compares its table with the committed reference, byte for byte.
+execute_process(COMMAND ${EVAL} --subset OUTPUT_FILE ${OUTPUT} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "vse-eval --subset failed with ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUTPUT} ${REFERENCE} RESULT_VARIABLE diff)
+if(NOT diff EQUAL 0)
+  file(READ ${OUTPUT} got)
+  message(FATAL_ERROR "vse-eval --subset differs from ${REFERENCE}:\n${got}")
+endif()

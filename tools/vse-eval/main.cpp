@@ -1,0 +1,453 @@
+// vse-eval: the paper's study in one command. Simulates the five manoeuvres at mu 0.8 and 0.4 in
+// both truth modes, runs the six techniques over K seeds, and writes docs/results.md (tables in
+// the paper's layout, summaries, consistency, sensitivity, robustness, computational load) and
+// the time series the plots are drawn from. See --help.
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "maneuver.hpp"
+#include "metrics.hpp"
+#include "run_estimator.hpp"
+#include "simulator.hpp"
+
+namespace {
+
+using namespace vse;
+using estimator::AdaptKind;
+using estimator::FilterKind;
+using estimator::Technique;
+
+constexpr const char* kUsage = R"(usage: vse-eval [options]
+
+Runs the study: 5 manoeuvres x mu 0.8, 0.4 x 6 techniques x K seeds, in the matched and the
+Magic Formula truth modes; writes the Markdown report and the plot data.
+
+Options:
+  --seeds K        seeds per cell [3]
+  --output FILE    Markdown report [docs/results.md]
+  --data DIR       time series for the plots (CSV) [docs/results]
+  --subset         only the regression subset (matched truth, sine, seed 1, all techniques,
+                   both mu) as a Markdown table on standard output; nothing else is written
+  --no-timing      leave out the computational-load table (it is the only part that is not
+                   bit-for-bit reproducible)
+  --help           this text
+)";
+
+const char* kManeuvers[] = {"sine", "dlc", "jturn", "fishhook", "slalom"};
+const char* kManeuverTitles[] = {"Sinusoidal steer (table 4)", "Double lane change (table 5)",
+                                 "J-turn (table 6)", "Fishhook (table 7)", "Slalom (table 8)"};
+const double kFrictions[] = {0.8, 0.4};
+const Technique kTechniques[] = {
+    {FilterKind::kEkf, AdaptKind::kNone}, {FilterKind::kEkf, AdaptKind::kCm},
+    {FilterKind::kEkf, AdaptKind::kMlp},  {FilterKind::kUkf, AdaptKind::kNone},
+    {FilterKind::kUkf, AdaptKind::kCm},   {FilterKind::kUkf, AdaptKind::kMlp}};
+const char* kPaperNumber[] = {"", " (I)", " (II)", "", " (III)", " (IV)"};
+
+// The study's filter setup: the default tunables, started from the paper's x0 (50 kN force
+// guesses, so P0 of the forces widened to (50 kN)^2).
+estimator::FilterConfig studyConfig(const model::VehicleParams& estimator_car) {
+  estimator::FilterConfig c = estimator::defaultConfig();
+  c.x0 = {30.0, 0.01, 0.001, 50000.0, 50000.0};
+  c.p0[3] = c.p0[4] = 2.5e9;
+  c.vehicle = estimator_car;
+  return c;
+}
+
+struct RunMetrics {
+  double beta_rmse, r_rmse, beta_max, nees, nis, t_converge;
+  std::vector<double> beta, r;  // time series (kept for the plots of seed 1)
+};
+
+struct Scenario {
+  tools::SensorLog log;
+  tools::TruthStates truth;
+  std::vector<double> t, beta_true, r_true, delta, ax;
+};
+
+Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode,
+                          std::uint64_t seed, const model::VehicleParams& truth_car) {
+  tools::SimulationConfig sim;
+  sim.car = truth_car;
+  sim.car.mu = mu;
+  sim.truth = mode;
+  sim.seed = seed;
+  tools::Maneuver m;
+  tools::Maneuver::builtIn(maneuver, sim.car, sim.initial_speed, m);
+  const auto samples = tools::simulate(m, sim);
+  Scenario s;
+  s.log = tools::toSensorLog(samples);
+  for (const auto& x : samples) {
+    s.truth.push_back({x.vx_true, x.vy_true, x.r_true, x.fxf_true, x.fxr_true});
+    s.t.push_back(x.t);
+    s.beta_true.push_back(x.beta_true);
+    s.r_true.push_back(x.r_true);
+    s.delta.push_back(x.delta);
+    s.ax.push_back(x.ax);
+  }
+  return s;
+}
+
+RunMetrics evaluate(const Scenario& s, Technique t, const estimator::FilterConfig& config) {
+  const auto rows = tools::runTechnique(t, false, s.log, config, &s.truth);
+  RunMetrics m{};
+  std::vector<double> nees, nis;
+  for (const auto& e : rows) {
+    m.beta.push_back(e.beta);
+    m.r.push_back(e.x[2]);
+    nees.push_back(e.nees);
+    if (e.fused == 0b111) nis.push_back(e.nis);
+  }
+  m.beta_rmse = tools::rmse(m.beta, s.beta_true);
+  m.r_rmse = tools::rmse(m.r, s.r_true);
+  m.beta_max = tools::maxAbsError(m.beta, s.beta_true);
+  m.nees = tools::mean(nees);
+  m.nis = tools::mean(nis);
+  m.t_converge = tools::timeToConverge(s.t, m.beta, s.beta_true, 1e-3);
+  return m;
+}
+
+std::string sci(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2e", v);
+  return b;
+}
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "never";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+std::string pm(const std::vector<double>& v) {
+  return sci(tools::mean(v)) + " ± " + sci(tools::standardDeviation(v));
+}
+
+// results[mode][maneuver][mu][technique][seed]
+using Results = std::vector<std::vector<std::vector<std::vector<std::vector<RunMetrics>>>>>;
+
+const char* modeName(int mode) {
+  return mode == 0 ? "matched" : "magic-formula";
+}
+
+void writeTables(std::ostream& md, const Results& res, int mode, int seeds) {
+  for (int m = 0; m < 5; ++m) {
+    md << "\n#### " << kManeuverTitles[m] << "\n\n";
+    md << "| technique | run | β RMSE μ=0.8 (rad) | r RMSE μ=0.8 (rad/s) | β RMSE μ=0.4 (rad) | r "
+          "RMSE μ=0.4 (rad/s) |\n";
+    md << "|---|---|---|---|---|---|\n";
+    for (int t = 0; t < 6; ++t) {
+      for (int k = 0; k < seeds; ++k) {
+        const RunMetrics& a = res[mode][m][0][t][k];
+        const RunMetrics& b = res[mode][m][1][t][k];
+        md << "| " << (k == 0 ? std::string(kTechniques[t].name()) + kPaperNumber[t] : "") << " | "
+           << k + 1 << " | " << sci(a.beta_rmse) << " | " << sci(a.r_rmse) << " | "
+           << sci(b.beta_rmse) << " | " << sci(b.r_rmse) << " |\n";
+      }
+    }
+  }
+  md << "\n#### Summary over the " << seeds
+     << " seeds (mean ± sd), consistency and convergence\n\n";
+  md << "NEES: mean over the run of the 5-state normalised estimation error squared (5 for a "
+        "consistent filter); NIS: mean over fully fused steps (3 expected); convergence: first "
+        "time after which |β error| stays below 1e-3 rad (seed 1).\n\n";
+  md << "| manoeuvre | μ | technique | β RMSE (rad) | r RMSE (rad/s) | max abs β error (rad) | "
+        "NEES | NIS | converged (s) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|\n";
+  for (int m = 0; m < 5; ++m) {
+    for (int f = 0; f < 2; ++f) {
+      for (int t = 0; t < 6; ++t) {
+        std::vector<double> b, r, bm, ne, ni;
+        for (int k = 0; k < seeds; ++k) {
+          const RunMetrics& x = res[mode][m][f][t][k];
+          b.push_back(x.beta_rmse);
+          r.push_back(x.r_rmse);
+          bm.push_back(x.beta_max);
+          ne.push_back(x.nees);
+          ni.push_back(x.nis);
+        }
+        md << "| " << kManeuvers[m] << " | " << kFrictions[f] << " | " << kTechniques[t].name()
+           << " | " << pm(b) << " | " << pm(r) << " | " << sci(tools::mean(bm)) << " | "
+           << fixed(tools::mean(ne), 2) << " | " << fixed(tools::mean(ni), 2) << " | "
+           << fixed(res[mode][m][f][t][0].t_converge, 2) << " |\n";
+      }
+    }
+  }
+  // The ranking of the paper's four techniques by mean β RMSE over all cells.
+  double mean_rmse[6] = {};
+  for (int t = 0; t < 6; ++t) {
+    std::vector<double> all;
+    for (int m = 0; m < 5; ++m)
+      for (int f = 0; f < 2; ++f)
+        for (int k = 0; k < seeds; ++k) all.push_back(res[mode][m][f][t][k].beta_rmse);
+    mean_rmse[t] = tools::mean(all);
+  }
+  int order[4] = {1, 2, 4, 5};
+  std::sort(order, order + 4, [&](int a, int b) { return mean_rmse[a] < mean_rmse[b]; });
+  md << "\nRanking of the paper's techniques by β RMSE averaged over all manoeuvres, frictions and "
+        "seeds (best first): ";
+  for (int i = 0; i < 4; ++i) {
+    md << (i ? " < " : "") << kTechniques[order[i]].name() << kPaperNumber[order[i]] << " "
+       << sci(mean_rmse[order[i]]);
+  }
+  const bool same = order[0] == 2 && order[1] == 1 && order[2] == 5 && order[3] == 4;
+  md << ". The paper's ranking is II < I < IV < III; "
+     << (same ? "ours agrees." : "**ours differs.**") << " Fixed-noise EKF: " << sci(mean_rmse[0])
+     << ", fixed-noise UKF: " << sci(mean_rmse[3]) << ".\n";
+}
+
+void writeSeries(const std::string& dir, const char* mode, const char* maneuver, double mu,
+                 const Scenario& s, const std::vector<const RunMetrics*>& runs) {
+  char name[256];
+  std::snprintf(name, sizeof name, "%s/series_%s_%s_mu%02d.csv", dir.c_str(), mode, maneuver,
+                static_cast<int>(std::lround(mu * 10)));
+  std::ofstream out(name);
+  out << "t,delta,ax,beta_true,r_true";
+  for (int t = 0; t < 6; ++t) {
+    out << ",beta_" << kTechniques[t].name() << ",r_" << kTechniques[t].name();
+  }
+  out << "\n";
+  char buf[64];
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.2f", s.t[i]);
+    out << buf;
+    for (double v : {s.delta[i], s.ax[i], s.beta_true[i], s.r_true[i]}) {
+      std::snprintf(buf, sizeof buf, ",%.6g", v);
+      out << buf;
+    }
+    for (const RunMetrics* r : runs) {
+      std::snprintf(buf, sizeof buf, ",%.6g,%.6g", r->beta[i], r->r[i]);
+      out << buf;
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 3;
+  std::string output = "docs/results.md", data = "docs/results";
+  bool subset = false, timing = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--subset") {
+      subset = true;
+    } else if (a == "--no-timing") {
+      timing = false;
+    } else if ((a == "--seeds" || a == "--output" || a == "--data") && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (a == "--seeds") {
+        seeds = std::atoi(v.c_str());
+        if (seeds < 1 || seeds > 1000) {
+          std::fprintf(stderr, "vse-eval: --seeds must be 1..1000\n");
+          return 2;
+        }
+      } else if (a == "--output") {
+        output = v;
+      } else {
+        data = v;
+      }
+    } else {
+      std::fprintf(stderr, "vse-eval: unknown option '%s' (see --help)\n", a.c_str());
+      return 2;
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const model::VehicleParams car = model::paperVehicle();
+  const estimator::FilterConfig config = studyConfig(car);
+
+  if (subset) {
+    std::printf(
+        "| technique | μ | β RMSE (rad) | r RMSE (rad/s) | NEES | NIS "
+        "|\n|---|---|---|---|---|---|\n");
+    for (double mu : kFrictions) {
+      const Scenario s = simulateScenario("sine", mu, tools::TruthMode::kMatched, 1, car);
+      for (int t = 0; t < 6; ++t) {
+        const RunMetrics r = evaluate(s, kTechniques[t], config);
+        std::printf("| %s | %.1f | %.6e | %.6e | %.4f | %.4f |\n",
+                    std::string(kTechniques[t].name()).c_str(), mu, r.beta_rmse, r.r_rmse, r.nees,
+                    r.nis);
+      }
+    }
+    return 0;
+  }
+
+  std::filesystem::create_directories(data);
+  Results res(2,
+              std::vector(5, std::vector(2, std::vector(6, std::vector<RunMetrics>(
+                                                               static_cast<std::size_t>(seeds))))));
+  for (int mode = 0; mode < 2; ++mode) {
+    const auto truth_mode =
+        mode == 0 ? tools::TruthMode::kMatched : tools::TruthMode::kMagicFormula;
+    for (int m = 0; m < 5; ++m) {
+      for (int f = 0; f < 2; ++f) {
+        for (int k = 0; k < seeds; ++k) {
+          const Scenario s = simulateScenario(kManeuvers[m], kFrictions[f], truth_mode,
+                                              static_cast<std::uint64_t>(k + 1), car);
+          std::vector<const RunMetrics*> runs;
+          for (int t = 0; t < 6; ++t) {
+            res[mode][m][f][t][k] = evaluate(s, kTechniques[t], config);
+            runs.push_back(&res[mode][m][f][t][k]);
+          }
+          if (k == 0) writeSeries(data, modeName(mode), kManeuvers[m], kFrictions[f], s, runs);
+          for (int t = 0; t < 6; ++t) {  // the series are only needed for the plots
+            res[mode][m][f][t][k].beta.clear();
+            res[mode][m][f][t][k].r.clear();
+          }
+        }
+      }
+    }
+  }
+  const double study_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  std::ostringstream md;
+  md << "# Results: the paper's study, reproduced\n\n"
+     << "Generated by `bash tools/make-results.sh` (vse-eval --seeds " << seeds
+     << "); do not edit by hand. What the tables show: "
+        "[results-commentary.md](results-commentary.md). "
+        "Definitions: `tools/common/maneuver.hpp` (manoeuvres), "
+        "`tools/common/simulator.hpp` (truth modes, sensor noise), `docs/estimator.md` "
+        "(filters).\n\n"
+     << "Setup: the paper's car (table 3) and tire (table 1) at 30 m/s; 20 s per run, sensors at "
+        "100 Hz with ESC-class noise (one sigma: Vx 0.03 m/s, r 2.5e-3 rad/s, ay 0.1 m/s^2, ax "
+        "0.1 m/s^2, steering 1e-4 rad road wheel); filters with the default tunables started from "
+        "the paper's x0 = [30, 0.01, 0.001, 50000, 50000] (force variances (50 kN)^2); double "
+        "precision. Seeds 1.."
+     << seeds << ".\n";
+  for (int mode = 0; mode < 2; ++mode) {
+    md << "\n## "
+       << (mode == 0 ? "Matched truth (the estimator's own linear model)"
+                     : "Magic Formula truth (Pacejka tires, saturation, load transfer)")
+       << "\n";
+    writeTables(md, res, mode, seeds);
+  }
+
+  // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
+  // the RMS over the run of the MLP-RAEKF's estimate.
+  md << "\n## Sensitivity (tables 9-10)\n\n"
+     << "SI = (P/O) dO/dP (eq 70) by central difference (±1 %) for the estimator's m, lf and lr, "
+        "the truth keeping the nominal car; O is the RMS over the run of the MLP-RAEKF's β (or r) "
+        "estimate. Magic Formula truth, μ = 0.8, seed 1.\n\n"
+     << "| manoeuvre | SI β, m | SI β, lf | SI β, lr | SI r, m | SI r, lf | SI r, lr "
+        "|\n|---|---|---|---|---|---|---|\n";
+  for (int m = 0; m < 5; ++m) {
+    const Scenario s =
+        simulateScenario(kManeuvers[m], 0.8, tools::TruthMode::kMagicFormula, 1, car);
+    double si[2][3];
+    for (int p = 0; p < 3; ++p) {
+      for (int o = 0; o < 2; ++o) {
+        auto estimate_rms = [&](double value) {
+          model::VehicleParams est = car;
+          (p == 0 ? est.mass : p == 1 ? est.lf : est.lr) = value;
+          const RunMetrics r = evaluate(s, kTechniques[2], studyConfig(est));
+          const std::vector<double>& v = o == 0 ? r.beta : r.r;
+          double sq = 0.0;
+          for (double x : v) sq += x * x;
+          return std::sqrt(sq / static_cast<double>(v.size()));
+        };
+        si[o][p] = tools::sensitivityIndex(estimate_rms, p == 0   ? car.mass
+                                                         : p == 1 ? car.lf
+                                                                  : car.lr);
+      }
+    }
+    md << "| " << kManeuvers[m];
+    for (int o = 0; o < 2; ++o)
+      for (int p = 0; p < 3; ++p) md << " | " << fixed(si[o][p], 3);
+    md << " |\n";
+  }
+
+  // Robustness (figure 19): the truth's CG moves, the estimator keeps the nominal lf, lr.
+  md << "\n## Robustness to the CG position (figure 19)\n\n"
+     << "The truth's lf/lr become 0.96/1.61 m (CG forward) and 1.06/1.51 m (CG back) while every "
+        "estimator keeps the nominal 1.01/1.56 m. β RMSE (rad), Magic Formula truth, μ = 0.8, seed "
+        "1.\n\n"
+     << "| manoeuvre | technique | nominal | CG forward | change | CG back | change "
+        "|\n|---|---|---|---|---|---|---|\n";
+  for (int m = 0; m < 5; ++m) {
+    double rm[3][6];
+    const double lfs[3] = {car.lf, 0.96, 1.06};
+    for (int c = 0; c < 3; ++c) {
+      model::VehicleParams truth_car = car;
+      truth_car.lf = lfs[c];
+      truth_car.lr = car.wheelbase() - lfs[c];
+      const Scenario s =
+          simulateScenario(kManeuvers[m], 0.8, tools::TruthMode::kMagicFormula, 1, truth_car);
+      for (int t = 0; t < 6; ++t) rm[c][t] = evaluate(s, kTechniques[t], config).beta_rmse;
+    }
+    for (int t = 0; t < 6; ++t) {
+      md << "| " << (t == 0 ? kManeuvers[m] : "") << " | " << kTechniques[t].name() << " | "
+         << sci(rm[0][t]) << " | " << sci(rm[1][t]) << " | "
+         << fixed(100.0 * (rm[1][t] / rm[0][t] - 1.0), 0) << " % | " << sci(rm[2][t]) << " | "
+         << fixed(100.0 * (rm[2][t] / rm[0][t] - 1.0), 0) << " % |\n";
+    }
+  }
+
+  if (timing) {
+    // Computational load (table 11): wall time of one technique over a whole 20 s simulation
+    // (2001 steps) of the double lane change, median of 11 repetitions.
+    const Scenario s = simulateScenario("dlc", 0.8, tools::TruthMode::kMagicFormula, 1, car);
+    md << "\n## Computational load (table 11)\n\n"
+       << "Wall time of the estimator alone over a whole 20 s run (2001 steps, double lane "
+          "change), "
+          "median of 11 repetitions, double precision, this build (release preset, g++ -O2) on "
+          "this "
+          "2-core machine; wall-clock figures are noisy here (docs/benchmarks.md will carry the "
+          "callgrind counts). The paper reports 62-107 s per simulation in MATLAB.\n\n"
+       << "| technique | per run (ms) | per step (µs) |\n|---|---|---|\n";
+    for (int t = 0; t < 6; ++t) {
+      std::vector<double> ms;
+      for (int rep = 0; rep < 11; ++rep) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto rows = tools::runTechnique(kTechniques[t], false, s.log, config);
+        ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+        if (rows.empty()) return 1;
+      }
+      std::sort(ms.begin(), ms.end());
+      md << "| " << kTechniques[t].name() << " | " << fixed(ms[5], 2) << " | "
+         << fixed(1000.0 * ms[5] / 2001.0, 2) << " |\n";
+    }
+    md << "\nThe whole study above (" << 2 * 5 * 2 * seeds << " simulations, "
+       << 2 * 5 * 2 * 6 * seeds << " estimator runs) took " << fixed(study_seconds, 1)
+       << " s of wall time.\n";
+  }
+
+  md << "\n## Plots\n\nβ and r of every technique against the truth, with the inputs and a zoom on "
+        "the "
+        "transient after the steering starts (seed 1):\n\n";
+  for (int mode = 0; mode < 2; ++mode) {
+    for (int m = 0; m < 5; ++m) {
+      for (double mu : kFrictions) {
+        char name[128];
+        std::snprintf(name, sizeof name, "results/series_%s_%s_mu%02d.png", modeName(mode),
+                      kManeuvers[m], static_cast<int>(std::lround(mu * 10)));
+        md << "- [" << modeName(mode) << ", " << kManeuvers[m] << ", μ = " << mu << "](" << name
+           << ")\n";
+      }
+    }
+  }
+
+  std::ofstream out(output);
+  out << md.str();
+  if (!out) {
+    std::fprintf(stderr, "vse-eval: cannot write %s\n", output.c_str());
+    return 2;
+  }
+  std::fprintf(stderr, "vse-eval: wrote %s and %s/ in %.1f s\n", output.c_str(), data.c_str(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return 0;
+}
