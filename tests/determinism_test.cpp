@@ -47,15 +47,11 @@ bool bitIdentical(const std::vector<tools::EstimateRow>& a,
 TEST(Determinism, TwoRunsAreBitIdenticalForEveryTechnique) {
   const tools::SensorLog log = exampleLog();
   const estimator::FilterConfig c = configFor(log);
-  for (int f = 0; f < 2; ++f) {
-    for (int a = 0; a < 3; ++a) {
-      const estimator::Technique t{static_cast<estimator::FilterKind>(f),
-                                   static_cast<estimator::AdaptKind>(a)};
-      for (bool single : {false, true}) {
-        EXPECT_TRUE(bitIdentical(tools::runTechnique(t, single, log, c),
-                                 tools::runTechnique(t, single, log, c)))
-            << t.name() << (single ? " float" : " double");
-      }
+  for (const estimator::Technique t : estimator::kAllTechniques) {
+    for (bool single : {false, true}) {
+      EXPECT_TRUE(bitIdentical(tools::runTechnique(t, single, log, c),
+                               tools::runTechnique(t, single, log, c)))
+          << t.name() << (single ? " float" : " double");
     }
   }
 }
@@ -70,25 +66,21 @@ TEST(Determinism, TwoRunsAreBitIdenticalForEveryTechnique) {
 TEST(FloatBuild, StaysFiniteAndCloseToDouble) {
   const tools::SensorLog log = exampleLog();
   const estimator::FilterConfig c = configFor(log);
-  for (int f = 0; f < 2; ++f) {
-    for (int a = 0; a < 3; ++a) {
-      const estimator::Technique t{static_cast<estimator::FilterKind>(f),
-                                   static_cast<estimator::AdaptKind>(a)};
-      const auto d = tools::runTechnique(t, false, log, c);
-      const auto s = tools::runTechnique(t, true, log, c);
-      double beta = 0.0, r = 0.0;
-      for (std::size_t i = 0; i < d.size(); ++i) {
-        for (double v : s[i].x) ASSERT_TRUE(std::isfinite(v));
-        beta = std::max(beta, std::abs(d[i].beta - s[i].beta));
-        r = std::max(r, std::abs(d[i].x[2] - s[i].x[2]));
-      }
-      std::printf("%-10s float - double: max |d beta| %.2e rad, max |d r| %.2e rad/s\n",
-                  std::string(t.name()).c_str(), beta, r);
-      const bool sensitive =
-          t.filter == estimator::FilterKind::kEkf && t.adapt == estimator::AdaptKind::kMlp;
-      EXPECT_LT(beta, sensitive ? 5e-4 : 1e-7) << t.name();
-      EXPECT_LT(r, sensitive ? 1e-3 : 1e-7) << t.name();
+  for (const estimator::Technique t : estimator::kAllTechniques) {
+    const auto d = tools::runTechnique(t, false, log, c);
+    const auto s = tools::runTechnique(t, true, log, c);
+    double beta = 0.0, r = 0.0;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      for (double v : s[i].x) ASSERT_TRUE(std::isfinite(v));
+      beta = std::max(beta, std::abs(d[i].beta - s[i].beta));
+      r = std::max(r, std::abs(d[i].x[2] - s[i].x[2]));
     }
+    std::printf("%-10s float - double: max |d beta| %.2e rad, max |d r| %.2e rad/s\n",
+                std::string(t.name()).c_str(), beta, r);
+    const bool sensitive =
+        t.filter == estimator::FilterKind::kEkf && t.adapt == estimator::AdaptKind::kMlp;
+    EXPECT_LT(beta, sensitive ? 5e-4 : 1e-7) << t.name();
+    EXPECT_LT(r, sensitive ? 1e-3 : 1e-7) << t.name();
   }
 }
 

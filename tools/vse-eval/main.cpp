@@ -46,10 +46,7 @@ const char* kManeuvers[] = {"sine", "dlc", "jturn", "fishhook", "slalom"};
 const char* kManeuverTitles[] = {"Sinusoidal steer (table 4)", "Double lane change (table 5)",
                                  "J-turn (table 6)", "Fishhook (table 7)", "Slalom (table 8)"};
 const double kFrictions[] = {0.8, 0.4};
-const Technique kTechniques[] = {
-    {FilterKind::kEkf, AdaptKind::kNone}, {FilterKind::kEkf, AdaptKind::kCm},
-    {FilterKind::kEkf, AdaptKind::kMlp},  {FilterKind::kUkf, AdaptKind::kNone},
-    {FilterKind::kUkf, AdaptKind::kCm},   {FilterKind::kUkf, AdaptKind::kMlp}};
+constexpr const Technique* kTechniques = estimator::kAllTechniques;
 const char* kPaperNumber[] = {"", " (I)", " (II)", "", " (III)", " (IV)"};
 
 // The study's filter setup: the default tunables, started from the paper's x0 (50 kN force

@@ -221,12 +221,12 @@ class MaximumLikelihoodWindow {
     detail::maskSymmetric(diff, usable);
 
     std::uint32_t faults = 0;
+    const MatM r_candidate = R + in.Kr * diff * in.Kr.transpose();
     MatM r_new = R;
-    detail::mergeFused<T, M>(r_new, R + in.Kr * diff * in.Kr.transpose(), usable);
+    detail::mergeFused<T, M>(r_new, r_candidate, usable);
     if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults)) {
-      MatM candidate = R + in.Kr * diff * in.Kr.transpose();
       r_new = R;
-      detail::mergeFused<T, M>(r_new, detail::diagonalOf(candidate), usable);
+      detail::mergeFused<T, M>(r_new, detail::diagonalOf(r_candidate), usable);
       detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
       if (!isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
         r_new = detail::diagonalOf(r_new);  // the kept part of the old R was too correlated
@@ -235,9 +235,10 @@ class MaximumLikelihoodWindow {
       faults |= kNoiseFallback;
     }
 
-    MatN q_new = Q + in.Kq * diff * in.Kq.transpose();
+    const MatN q_candidate = Q + in.Kq * diff * in.Kq.transpose();
+    MatN q_new = q_candidate;
     if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
-      q_new = detail::diagonalOf(MatN(Q + in.Kq * diff * in.Kq.transpose()));
+      q_new = detail::diagonalOf(q_candidate);
       detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
       faults |= kNoiseFallback;
     }

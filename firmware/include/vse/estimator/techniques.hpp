@@ -42,6 +42,12 @@ struct Technique {
   }
 };
 
+// The six techniques in the study's order: EKF, I, II, UKF, III, IV.
+inline constexpr Technique kAllTechniques[] = {
+    {FilterKind::kEkf, AdaptKind::kNone}, {FilterKind::kEkf, AdaptKind::kCm},
+    {FilterKind::kEkf, AdaptKind::kMlp},  {FilterKind::kUkf, AdaptKind::kNone},
+    {FilterKind::kUkf, AdaptKind::kCm},   {FilterKind::kUkf, AdaptKind::kMlp}};
+
 // Calls f.template operator()<FilterType>() for the filter a runtime Technique names, so that
 // tools can select a technique at run time while every step stays statically dispatched.
 template <typename T, typename F>
