@@ -6,7 +6,7 @@
 // P, Q in the same units, so that float keeps precision (NOTES: the forces are about 1e4 times
 // Vy). Everything public is SI.
 //
-// Resets (kReset): when the state or P becomes non-finite, or a UKF covariance cannot be repaired,
+// Resets (kReset): when the state or P becomes non-finite, or P cannot be repaired,
 // the filter restarts from its configured x0, P0, Q0, R0 (Vx from the measurement of that step if
 // one is available) and the adaptation restarts; reset_count counts them so consumers can
 // de-step.
@@ -85,11 +85,7 @@ class FilterCore {
     status_.steps_since_reset = 0;
   }
 
-  StateVector state() const {
-    StateVector x;
-    for (int i = 0; i < N; ++i) x(i) = x_(i) * scale(i);
-    return x;
-  }
+  StateVector state() const { return toSI(x_); }
   StateMatrix covariance() const { return toSI(P_); }
   StateMatrix processNoise() const { return toSI(Q_); }
   const MeasurementMatrix& measurementNoise() const { return R_; }

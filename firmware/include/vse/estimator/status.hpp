@@ -23,10 +23,10 @@ enum Fault : std::uint32_t {
   kNoiseFallback = 1u << 7,         // adapted Q or R lost definiteness: fault-tolerant form used
   kNoiseClamped = 1u << 8,          // an adapted Q or R diagonal hit a floor or ceiling
   kGateRejected = 1u << 9,          // at least one available measurement failed the NIS gate
-  kGateOverride = 1u << 10,         // fused without gate after too many rejected steps
-  kStateNonFinite = 1u << 11,       // state or covariance became non-finite: filter was reset
-  kReset = 1u << 12,                // the filter was reset in this step
-  kCovarianceRepaired = 1u << 13,   // UKF: P was not positive definite, jitter was added
+  kGateOverride = 1u << 10,         // a row fused ungated after too many rejected steps
+  kStateNonFinite = 1u << 11,       // state or P became non-finite (kReset follows)
+  kReset = 1u << 12,                // reset this step: non-finite, or P not repairable
+  kCovarianceRepaired = 1u << 13,   // P lost definiteness to rounding: jitter was added
   kPredictOnly = 1u << 14,          // no measurement fused in this step
 };
 
