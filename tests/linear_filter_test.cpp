@@ -16,10 +16,10 @@ namespace {
 using namespace vse;
 using estimator::FixedNoise;
 using test::LinearModel;
-using Vec5 = Eigen::Matrix<double, 5, 1>;
-using Mat5 = Eigen::Matrix<double, 5, 5>;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
-using Mat3 = Eigen::Matrix<double, 3, 3>;
+using test::Mat3;
+using test::Mat5;
+using test::Vec3;
+using test::Vec5;
 
 // The textbook filter: x = A x + B u; P = A P A' + Q; K = P C' (C P C' + R)^-1;
 // x += K (y - C x); P = (I - K C) P.

@@ -16,10 +16,10 @@ namespace {
 
 using namespace vse;
 using test::LinearModel;
-using Vec5 = Eigen::Matrix<double, 5, 1>;
-using Mat5 = Eigen::Matrix<double, 5, 5>;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
-using Mat3 = Eigen::Matrix<double, 3, 3>;
+using test::Mat3;
+using test::Mat5;
+using test::Vec3;
+using test::Vec5;
 
 constexpr double kTrueQ[5] = {1e-3, 1e-3, 1e-3, 1e-4, 1e-4};
 constexpr double kTrueR[3] = {1e-2, 2e-2, 5e-3};

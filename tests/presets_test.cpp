@@ -4,25 +4,13 @@
 // as a NIS far below its expected 3.
 #include <gtest/gtest.h>
 
+#include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "sensor_log.hpp"
 
 namespace {
 
 using namespace vse;
-
-double rmse(const std::vector<tools::EstimateRow>& est, const tools::SensorLog& log,
-            const char* column, int state) {
-  const int col = log.extraColumn(column);
-  EXPECT_GE(col, 0);
-  double s = 0.0;
-  for (std::size_t i = 0; i < est.size(); ++i) {
-    const double v = state < 0 ? est[i].beta : est[i].x[state];
-    const double d = v - log.rows[i].extra[static_cast<std::size_t>(col)];
-    s += d * d;
-  }
-  return std::sqrt(s / static_cast<double>(est.size()));
-}
 
 TEST(Presets, DefaultBeatsThePapersTunablesOnTheExampleLog) {
   std::string text, error;
@@ -36,8 +24,10 @@ TEST(Presets, DefaultBeatsThePapersTunablesOnTheExampleLog) {
     paper.dt = sane.dt = tools::meanPeriod(log);
     const auto p = tools::runTechnique(t, false, log, tools::withInitialSpeed(paper, log));
     const auto d = tools::runTechnique(t, false, log, tools::withInitialSpeed(sane, log));
-    const double beta_paper = rmse(p, log, "beta_true", -1),
-                 beta_default = rmse(d, log, "beta_true", -1);
+    const std::vector<double> beta_true = log.extraSeries("beta_true");
+    ASSERT_FALSE(beta_true.empty());
+    const double beta_paper = tools::rmse(tools::sideslipSeries(p), beta_true);
+    const double beta_default = tools::rmse(tools::sideslipSeries(d), beta_true);
     double nis_paper = 0.0;
     for (const auto& e : p) nis_paper += e.nis / static_cast<double>(p.size());
     std::printf("%s: beta RMSE paper preset %.2e rad, default %.2e rad; paper mean NIS %.3f\n",

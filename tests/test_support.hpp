@@ -12,6 +12,11 @@
 
 namespace vse::test {
 
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+using Mat5 = Eigen::Matrix<double, 5, 5>;
+using Vec3 = Eigen::Matrix<double, 3, 1>;
+using Mat3 = Eigen::Matrix<double, 3, 3>;
+
 // x+ = A x + B u, y = C x: the same interface as model::SingleTrackModel, so that the filters
 // can be checked against a textbook linear Kalman filter.
 template <typename T>

@@ -84,6 +84,20 @@ std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::Filter
   return out;
 }
 
+// One estimated quantity per row, as a series for metrics.hpp: the sideslip, or state i.
+inline std::vector<double> sideslipSeries(const std::vector<EstimateRow>& rows) {
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const EstimateRow& e : rows) out.push_back(e.beta);
+  return out;
+}
+inline std::vector<double> stateSeries(const std::vector<EstimateRow>& rows, int i) {
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const EstimateRow& e : rows) out.push_back(e.x[i]);
+  return out;
+}
+
 // Runtime selection of technique and scalar type.
 inline std::vector<EstimateRow> runTechnique(estimator::Technique technique, bool single_precision,
                                              const SensorLog& log,

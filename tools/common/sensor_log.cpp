@@ -54,6 +54,15 @@ int SensorLog::extraColumn(const std::string& name) const {
   return -1;
 }
 
+std::vector<double> SensorLog::extraSeries(const std::string& name) const {
+  const int col = extraColumn(name);
+  std::vector<double> out;
+  if (col < 0) return out;
+  out.reserve(rows.size());
+  for (const SensorRow& row : rows) out.push_back(row.extra[static_cast<std::size_t>(col)]);
+  return out;
+}
+
 bool parseSensorLog(const std::string& text, SensorLog& log, ParseError& error) {
   static constexpr std::string_view kRequired[] = {"t", "delta", "ax", "vx", "r", "ay"};
   log = SensorLog{};

@@ -27,6 +27,8 @@ struct SensorLog {
 
   // Index of an extra column, or -1.
   int extraColumn(const std::string& name) const;
+  // The values of an extra column, row by row (empty if the log has no such column).
+  std::vector<double> extraSeries(const std::string& name) const;
 };
 
 struct ParseError {

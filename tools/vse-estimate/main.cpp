@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "sensor_log.hpp"
 #include "vehicle_loader.hpp"
@@ -170,19 +171,12 @@ void printSummary(const Options& o, const vse::tools::SensorLog& log, double dt,
   std::fprintf(stderr, "  predict-only steps %ld, resets %u, mean NIS %.3f, max NIS %.3f\n",
                predict_only, resets, nis_count ? sum_nis / static_cast<double>(nis_count) : 0.0,
                max_nis);
-  const int beta_col = log.extraColumn("beta_true");
-  const int r_col = log.extraColumn("r_true");
-  if (beta_col >= 0 && r_col >= 0 && !rows.empty()) {
-    double sb = 0.0, sr = 0.0;
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      const double db = rows[k].beta - log.rows[k].extra[static_cast<std::size_t>(beta_col)];
-      const double dr = rows[k].x[2] - log.rows[k].extra[static_cast<std::size_t>(r_col)];
-      sb += db * db;
-      sr += dr * dr;
-    }
-    const double n = static_cast<double>(rows.size());
+  const std::vector<double> beta_true = log.extraSeries("beta_true");
+  const std::vector<double> r_true = log.extraSeries("r_true");
+  if (!beta_true.empty() && !r_true.empty() && !rows.empty()) {
     std::fprintf(stderr, "  against the log's truth: beta RMSE %.3e rad, r RMSE %.3e rad/s\n",
-                 std::sqrt(sb / n), std::sqrt(sr / n));
+                 vse::tools::rmse(vse::tools::sideslipSeries(rows), beta_true),
+                 vse::tools::rmse(vse::tools::stateSeries(rows, 2), r_true));
   }
 }
 
