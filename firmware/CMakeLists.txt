@@ -9,3 +9,35 @@ target_link_libraries(vse_estimator INTERFACE vse_model)
 add_library(vse_estimator_instances STATIC src/instances.cpp)
 target_link_libraries(vse_estimator_instances PUBLIC vse_estimator PRIVATE vse_warnings)
 target_compile_options(vse_estimator_instances PRIVATE -fno-exceptions -fno-rtti)
+
+# The CAN protocol: the DBC is the single source of truth; the generator turns it into constexpr
+# tables at build time (Python standard library only).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(VSE_DBC ${CMAKE_CURRENT_SOURCE_DIR}/protocol/vse.dbc)
+set(VSE_DBC2CPP ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py)
+set(VSE_GENERATED_DIR ${PROJECT_BINARY_DIR}/generated)
+set(VSE_PROTOCOL_HEADER ${VSE_GENERATED_DIR}/vse/protocol/vse_protocol.hpp)
+add_custom_command(
+  OUTPUT ${VSE_PROTOCOL_HEADER}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${VSE_GENERATED_DIR}/vse/protocol
+  COMMAND Python3::Interpreter ${VSE_DBC2CPP} ${VSE_DBC} --header ${VSE_PROTOCOL_HEADER}
+          --namespace vse::protocol
+  DEPENDS ${VSE_DBC} ${VSE_DBC2CPP}
+  COMMENT "Generating the CAN protocol tables from vse.dbc")
+add_custom_target(vse_protocol_header DEPENDS ${VSE_PROTOCOL_HEADER})
+add_library(vse_protocol INTERFACE)
+target_include_directories(vse_protocol INTERFACE ${VSE_GENERATED_DIR}
+                                                  ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_dependencies(vse_protocol vse_protocol_header)
+
+# The firmware application: the cyclic loop over the HAL interfaces (header-only), and the
+# Linux executable on SocketCAN or a replayed log.
+add_library(vse_app INTERFACE)
+target_link_libraries(vse_app INTERFACE vse_estimator vse_protocol vse_hal)
+
+if(TARGET vse_hal_socketcan)
+  add_executable(vse-firmware app/main.cpp)
+  target_link_libraries(vse-firmware PRIVATE vse_app vse_hal_socketcan vse_hal_replay
+                                             vse_hal_posix vse_warnings)
+  target_compile_options(vse-firmware PRIVATE -fno-rtti)
+endif()

@@ -2,10 +2,11 @@
 add_library(vse_tools_common STATIC
   common/maneuver.cpp
   common/sensor_log.cpp
+  common/sensor_frames.cpp
   common/simulator.cpp
   common/vehicle_loader.cpp)
 target_include_directories(vse_tools_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(vse_tools_common PUBLIC vse_estimator PRIVATE vse_warnings)
+target_link_libraries(vse_tools_common PUBLIC vse_estimator vse_app vse_hal_replay PRIVATE vse_warnings)
 
 add_executable(vse-estimate vse-estimate/main.cpp)
 target_link_libraries(vse-estimate PRIVATE vse_tools_common vse_warnings)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "maneuver.hpp"
+#include "sensor_frames.hpp"
 #include "sensor_log.hpp"
 #include "simulator.hpp"
 #include "vehicle_loader.hpp"
@@ -33,6 +34,10 @@ Options (defaults in brackets):
   --bias-r, --bias-ay, --bias-ax B   constant sensor offsets [0]
   --scale-vx E          relative speed-sensor scale error, e.g. 0.01 [0]
   --output FILE         where to write [standard output]
+  --candump FILE        also write the sensor frames (VSE_STEERING, VSE_IMU, VSE_SPEED of
+                        firmware/protocol/vse.dbc) as a candump log [none]
+  --candump-start S     log time of the first frame, s since the epoch [1700000000]
+  --interface NAME      interface name in the candump log [vcan0]
   --help                this text
 
 Manoeuvre definitions: tools/common/maneuver.hpp and docs/results.md.
@@ -53,7 +58,8 @@ bool number(const std::string& text, double& out) {
 
 int main(int argc, char** argv) {
   std::string maneuver_name = "sine", truth = "magic-formula", output = "-", vehicle;
-  double mu = 0.8, seed = 1.0;
+  std::string candump, interface = "vcan0";
+  double mu = 0.8, seed = 1.0, candump_start = 1700000000.0;
   vse::tools::SimulationConfig config;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -73,6 +79,13 @@ int main(int argc, char** argv) {
       truth = v;
     } else if (a == "--output") {
       output = v;
+    } else if (a == "--candump") {
+      candump = v;
+    } else if (a == "--interface") {
+      interface = v;
+    } else if (a == "--candump-start") {
+      rc = need(is_number && x >= 0.0 && x < 9e9, "must be seconds since the epoch, >= 0");
+      candump_start = x;
     } else if (a == "--vehicle") {
       vehicle = v;
     } else if (a == "--mu") {
@@ -140,7 +153,17 @@ int main(int argc, char** argv) {
     }
   }
 
-  const std::string csv = vse::tools::toCsv(vse::tools::simulate(maneuver, config));
+  const auto samples = vse::tools::simulate(maneuver, config);
+  if (!candump.empty()) {
+    const std::string log = vse::tools::toCandump(
+        samples, config.car.steering_ratio,
+        static_cast<std::int64_t>(std::llround(candump_start * 1e6)) * 1000, interface);
+    std::FILE* f = std::fopen(candump.c_str(), "w");
+    if (f == nullptr) return fail("cannot write '" + candump + "'");
+    const bool ok = std::fwrite(log.data(), 1, log.size(), f) == log.size();
+    if (std::fclose(f) != 0 || !ok) return fail("error writing '" + candump + "'");
+  }
+  const std::string csv = vse::tools::toCsv(samples);
   std::FILE* out = output == "-" ? stdout : std::fopen(output.c_str(), "w");
   if (out == nullptr) return fail("cannot write '" + output + "'");
   const bool ok = std::fwrite(csv.data(), 1, csv.size(), out) == csv.size();

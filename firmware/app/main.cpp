@@ -1,0 +1,261 @@
+// vse-firmware for Linux: the estimator's cyclic loop on a SocketCAN interface, or offline on a
+// candump log. See --help.
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "vse/app/firmware_loop.hpp"
+#include "vse/estimator/config.hpp"
+#include "vse/estimator/techniques.hpp"
+#include "vse/hal/posix_clock.hpp"
+#include "vse/hal/replay_bus.hpp"
+#include "vse/hal/socketcan_bus.hpp"
+#include "vse/model/vehicle_file.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: vse-firmware [options]
+
+Runs the estimator on a CAN bus: reads VSE_STEERING, VSE_IMU and VSE_SPEED, sends VSE_VELOCITY,
+VSE_YAW_FORCE, VSE_SIGMA, VSE_STATUS and VSE_DIAG (firmware/protocol/vse.dbc; README has the
+frame table). Ends cleanly on SIGINT/SIGTERM (or at the end of a replayed log) and prints its
+counters to standard error.
+
+Options:
+  --interface IF       SocketCAN interface (default: vcan0)
+  --replay FILE        offline: read frames from a candump log instead, as fast as possible
+  --replay-interface IF  with --replay: only frames of this interface (default: all)
+  --output FILE        with --replay: where the output frames go, candump format
+                       (default: standard output)
+  --period MS          loop period in milliseconds (default: 10)
+  --step-on period|imu step once per period (default), or once per accepted IMU frame, on a
+                       clock counted in IMU frames (a replay is then exactly reproducible)
+  --technique NAME     EKF, CM-RAEKF, MLP-RAEKF, UKF, CM-RAUKF or MLP-RAUKF (default: MLP-RAEKF)
+  --vehicle FILE       vehicle description (key = value; default: the paper's car)
+  --all-ids            receive every frame, not only the protocol's ids, so that foreign
+                       frames are counted (by default the kernel filters them out)
+  --rt [PRIORITY]      SCHED_FIFO at PRIORITY (default 80), mlockall, prefaulted stack
+  --quiet              no counters at the end
+  --help               this text
+)";
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) {
+  g_stop = 1;
+}
+
+struct Options {
+  std::string interface = "vcan0";
+  std::string replay;
+  std::string replay_interface;
+  std::string output = "-";
+  double period_ms = 10.0;
+  vse::app::StepTrigger trigger = vse::app::StepTrigger::kPeriodic;
+  vse::estimator::Technique technique{};
+  std::string vehicle;
+  bool all_ids = false;
+  int rt_priority = 0;
+  bool quiet = false;
+};
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "vse-firmware: %s\n", message.c_str());
+  return 2;
+}
+
+bool parseTechnique(const std::string& name, vse::estimator::Technique& t) {
+  for (const auto& candidate : vse::estimator::kAllTechniques) {
+    if (candidate.name() == name) {
+      t = candidate;
+      return true;
+    }
+  }
+  return false;
+}
+
+int parseArgs(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    auto next = [&]() { return std::string(argv[++i]); };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else if (a == "--all-ids") {
+      o.all_ids = true;
+    } else if (a == "--rt") {
+      o.rt_priority = 80;
+      if (has_value && argv[i + 1][0] != '-') {
+        char* end = nullptr;
+        const long p = std::strtol(argv[++i], &end, 10);
+        if (*end != '\0' || p < 1 || p > 99) return fail("--rt priority must be 1..99");
+        o.rt_priority = static_cast<int>(p);
+      }
+    } else if (a == "--interface" || a == "--replay" || a == "--replay-interface" ||
+               a == "--output" || a == "--period" || a == "--step-on" || a == "--technique" ||
+               a == "--vehicle") {
+      if (!has_value) return fail(a + " needs a value (see --help)");
+      const std::string v = next();
+      if (a == "--interface") {
+        o.interface = v;
+      } else if (a == "--replay") {
+        o.replay = v;
+      } else if (a == "--replay-interface") {
+        o.replay_interface = v;
+      } else if (a == "--output") {
+        o.output = v;
+      } else if (a == "--vehicle") {
+        o.vehicle = v;
+      } else if (a == "--period") {
+        char* end = nullptr;
+        o.period_ms = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0' || !(o.period_ms >= 0.1 && o.period_ms <= 1000.0)) {
+          return fail("--period must be 0.1..1000 milliseconds");
+        }
+      } else if (a == "--step-on") {
+        if (v == "period") {
+          o.trigger = vse::app::StepTrigger::kPeriodic;
+        } else if (v == "imu") {
+          o.trigger = vse::app::StepTrigger::kImuFrame;
+        } else {
+          return fail("--step-on must be period or imu, not '" + v + "'");
+        }
+      } else if (a == "--technique") {
+        if (!parseTechnique(v, o.technique)) {
+          return fail("unknown technique '" + v +
+                      "' (EKF, CM-RAEKF, MLP-RAEKF, UKF, CM-RAUKF, MLP-RAUKF)");
+        }
+      }
+    } else {
+      return fail("unknown argument '" + a + "' (see --help)");
+    }
+  }
+  return -1;
+}
+
+bool loadVehicle(const std::string& path, vse::model::VehicleParams& params) {
+  std::ifstream in(path);
+  if (!in) {
+    std::fprintf(stderr, "vse-firmware: %s: cannot read\n", path.c_str());
+    return false;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  const vse::model::VehicleFileResult r = vse::model::parseVehicleFile(s, params);
+  if (r.ok()) return true;
+  std::fprintf(stderr, "vse-firmware: %s:%d: %s '%.*s'\n", path.c_str(), r.line,
+               vse::model::describe(r.error), static_cast<int>(r.key.size()), r.key.data());
+  return false;
+}
+
+// SCHED_FIFO, locked memory and a prefaulted stack, so the loop takes no page faults.
+bool enterRealTime(int priority) {
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::fprintf(stderr, "vse-firmware: --rt: sched_setscheduler: %s\n", std::strerror(errno));
+    return false;
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "vse-firmware: --rt: mlockall: %s\n", std::strerror(errno));
+    return false;
+  }
+  volatile unsigned char stack[256 * 1024];
+  for (std::size_t i = 0; i < sizeof stack; i += 4096) stack[i] = 0;
+  return true;
+}
+
+void printCounters(const vse::app::FrameCounters& c, const vse::hal::BusStatus& bus) {
+  std::fprintf(stderr, "received=%u accepted=%u rejected=%u", c.received, c.accepted,
+               c.rejectedTotal());
+  for (int r = 0; r < static_cast<int>(vse::app::RejectReason::kCount); ++r) {
+    std::fprintf(stderr, " rejected_%s=%u", vse::app::kRejectReasonNames[r], c.rejected[r]);
+  }
+  std::fprintf(stderr,
+               " lost=%u stale_events=%u steps=%u missed_deadlines=%u skipped_cycles=%u sent=%u "
+               "send_dropped=%u rx_overflow=%u bus_errors=%u bus_reopens=%u balanced=%s\n",
+               c.lost, c.stale_events, c.steps, c.missed_deadlines, c.skipped_cycles, c.sent,
+               c.send_dropped, bus.rx_overflow, bus.bus_errors, bus.reopens,
+               c.balanced() ? "yes" : "no");
+}
+
+template <typename Bus, typename Clock>
+void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfig& loop_config,
+             const vse::estimator::FilterConfig& filter_config) {
+  vse::estimator::withTechnique<double>(o.technique, [&]<typename Filter>() {
+    // Static: the loop and its filter are a few kB, sized at compile time, and live for the
+    // whole run; nothing is allocated once it starts.
+    static vse::app::FirmwareLoop<Bus, Clock, Filter> loop(bus, clock, loop_config, filter_config,
+                                                           o.technique);
+    loop.run([] { return g_stop != 0; });
+    if (!o.quiet) printCounters(loop.counters(), bus.status());
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (const int code = parseArgs(argc, argv, o); code >= 0) return code;
+
+  vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
+  if (!o.vehicle.empty() && !loadVehicle(o.vehicle, filter_config.vehicle)) return 1;
+  vse::app::LoopConfig loop_config;
+  loop_config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
+  loop_config.trigger = o.trigger;
+  // The filter's step is the loop period, or the IMU's cycle time when it steps per IMU frame.
+  filter_config.dt = o.trigger == vse::app::StepTrigger::kImuFrame
+                         ? vse::protocol::kVseImu.cycle_ms * 1e-3
+                         : o.period_ms * 1e-3;
+
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;  // no SA_RESTART: a signal ends the loop's sleep at once
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  if (!o.replay.empty()) {
+    vse::hal::ReplayClock clock;
+    vse::hal::ReplayBus bus(clock);
+    vse::hal::ReplayLoadReport report;
+    std::string error;
+    if (!bus.open(o.replay, o.replay_interface, report, error)) return fail(error);
+    if (report.malformed_lines > 0) {
+      std::fprintf(stderr, "vse-firmware: %s: %zu lines skipped (not classic candump), first %zu\n",
+                   o.replay.c_str(), report.malformed_lines, report.first_bad_line);
+    }
+    std::FILE* out = o.output == "-" ? stdout : std::fopen(o.output.c_str(), "w");
+    if (out == nullptr) return fail(o.output + ": " + std::strerror(errno));
+    bus.setOutput(out, o.interface);
+    runLoop(bus, clock, o, loop_config, filter_config);
+    if (out != stdout) std::fclose(out);
+    return 0;
+  }
+
+  vse::hal::SocketCanBus bus;
+  std::uint32_t ids[vse::app::kMaxInputMessages];
+  const vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
+  for (int i = 0; i < protocol.message_count; ++i) ids[i] = protocol.messages[i].message->id;
+  std::string error;
+  if (!bus.open(o.interface,
+                std::span<const std::uint32_t>(ids, o.all_ids ? 0u : protocol.message_count),
+                error)) {
+    std::fprintf(stderr, "vse-firmware: %s\n", error.c_str());
+    return 1;
+  }
+  if (o.rt_priority > 0 && !enterRealTime(o.rt_priority)) return 1;
+  vse::hal::PosixClock clock;
+  clock.setInterruptFlag(&g_stop);
+  runLoop(bus, clock, o, loop_config, filter_config);
+  return 0;
+}

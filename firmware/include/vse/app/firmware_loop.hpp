@@ -1,0 +1,305 @@
+// The firmware's deterministic cyclic loop, written against the HAL concepts (vse/hal/can_bus.hpp)
+// and an estimator type, so the same code runs on SocketCAN, on a replayed log and on the
+// in-memory bus. Each cycle: drain the receive queue; check and decode each frame; latch the
+// latest samples; step the estimator with the measurements that are new (a partial update when
+// some sensors are stale, predict-only when all are); encode and send the outputs. No heap, no
+// exceptions, no waiting on the bus.
+//
+// Time rules (all documented in docs/firmware.md):
+// - A message is stale when no frame of it has been accepted for stale_cycles x its DBC cycle
+//   time (2.5 x 10 ms: flagged on the third loop cycle of silence).
+// - A stale input (steering angle, ax) is held at its last value; after input_hold_ns the output
+//   is marked invalid (the filter keeps predicting, so it recovers when the input returns).
+// - A cycle that ends after the next deadline is a missed deadline; the loop resynchronises to
+//   the next deadline in the future instead of running a burst of catch-up steps.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "vse/app/frame_counters.hpp"
+#include "vse/app/input_decoder.hpp"
+#include "vse/app/input_protocol.hpp"
+#include "vse/app/output_encoder.hpp"
+#include "vse/estimator/config.hpp"
+#include "vse/estimator/techniques.hpp"
+#include "vse/hal/can_bus.hpp"
+
+namespace vse::app {
+
+enum class StepTrigger : std::uint8_t {
+  kPeriodic,  // one step per loop period, on the clock
+  kImuFrame,  // one step per accepted IMU frame, on a clock counted in IMU frames: a replayed
+              // log gives the same output live and offline, bit for bit
+};
+
+struct LoopConfig {
+  std::int64_t period_ns = 10'000'000;
+  StepTrigger trigger = StepTrigger::kPeriodic;
+  double stale_cycles = 2.5;
+  std::int64_t input_hold_ns = 200'000'000;
+  std::uint8_t e2e_max_delta = 3;          // counter jumps up to this are OK-some-lost
+  std::int64_t poll_ns = 1'000'000;        // per-IMU-frame mode: wait when nothing is pending
+  std::size_t max_frames_per_cycle = 256;  // bounds a cycle's work on a flooded bus
+};
+
+template <hal::CanBus Bus, hal::Clock Clock, typename Filter>
+class FirmwareLoop {
+ public:
+  using T = typename Filter::Scalar;
+
+  FirmwareLoop(Bus& bus, Clock& clock, const LoopConfig& config,
+               const estimator::FilterConfig& filter_config, estimator::Technique technique,
+               const InputProtocol& protocol = vseInputProtocol())
+      : bus_(bus),
+        clock_(clock),
+        config_(config),
+        filter_config_(filter_config),
+        filter_(filter_config),
+        decoder_(protocol, config.e2e_max_delta),
+        technique_(technique.code()) {
+    for (int i = 0; i < protocol.message_count; ++i) {
+      const can::MessageDef& m = *protocol.messages[i].message;
+      const double cycle_ns = (m.cycle_ms > 0 ? m.cycle_ms : 10) * 1e6;
+      stale_after_ns_[i] = static_cast<std::int64_t>(config.stale_cycles * cycle_ns);
+      if (protocol.messages[i].triggers_step)
+        trigger_cycle_ns_ = static_cast<std::int64_t>(cycle_ns);
+    }
+    steering_ = find(Quantity::kSteeringWheelAngle);
+    imu_ = find(Quantity::kLongitudinalAccel);
+    speed_ = find(Quantity::kSpeed);
+  }
+
+  // Periodic mode: one cycle at the clock's present time. Returns the frames processed.
+  std::size_t cycle() {
+    const std::int64_t now = clock_.now();
+    const std::size_t n =
+        drain([&](const hal::RxFrame& r) { decoder_.process(r.frame, r.timestamp_ns, counters_); });
+    step(now);
+    return n;
+  }
+
+  // Per-IMU-frame mode: processes the pending frames in order, stepping after each accepted
+  // IMU frame. Returns the frames processed.
+  std::size_t pump() {
+    return drain([&](const hal::RxFrame& r) {
+      const FrameVerdict v = decoder_.process(r.frame, virtual_now_ + trigger_cycle_ns_, counters_);
+      if (v.accepted && v.triggers_step) {
+        virtual_now_ += trigger_cycle_ns_;
+        step(virtual_now_);
+      } else if (v.accepted) {
+        // Latched at the time of the next step, as a frame between two IMU frames would be.
+      }
+    });
+  }
+
+  // Runs until stop() is true, or a finite input (a replayed log) is exhausted.
+  template <typename Stop>
+  void run(Stop&& stop) {
+    if (config_.trigger == StepTrigger::kImuFrame) {
+      while (!stop()) {
+        const std::size_t n = pump();
+        if (n == 0 && bus_.endOfInput()) break;
+        if (n == 0) clock_.sleepUntil(clock_.now() + config_.poll_ns);
+      }
+      return;
+    }
+    std::int64_t next = clock_.now() + config_.period_ns;
+    while (!stop()) {
+      clock_.sleepUntil(next);
+      if (stop()) break;
+      const std::size_t n = cycle();
+      if (n == 0 && bus_.endOfInput()) break;
+      next += config_.period_ns;
+      const std::int64_t after = clock_.now();
+      if (after >= next) {
+        ++counters_.missed_deadlines;
+        const std::int64_t behind = (after - next) / config_.period_ns + 1;
+        counters_.skipped_cycles += static_cast<std::uint32_t>(behind);
+        next += behind * config_.period_ns;
+      }
+    }
+  }
+
+  const FrameCounters& counters() const { return counters_; }
+  const EstimateSnapshot& last() const { return last_; }
+  const Filter& filter() const { return filter_; }
+  const InputDecoder& decoder() const { return decoder_; }
+  std::int64_t staleAfter(int message) const { return stale_after_ns_[message]; }
+
+ private:
+  template <typename F>
+  std::size_t drain(F&& on_frame) {
+    std::size_t total = 0;
+    while (total < config_.max_frames_per_cycle) {
+      const std::size_t n = bus_.receive(rx_);
+      for (std::size_t i = 0; i < n; ++i) on_frame(rx_[i]);
+      total += n;
+      if (n < rx_.size()) break;
+    }
+    return total;
+  }
+
+  int find(Quantity q) const {
+    const InputProtocol& p = decoder_.protocol();
+    for (int i = 0; i < p.message_count; ++i) {
+      for (int s = 0; s < p.messages[i].signal_count; ++s) {
+        if (p.messages[i].signals[s].quantity == q) return i;
+      }
+    }
+    return -1;
+  }
+
+  bool fresh(int message, std::int64_t now) const {
+    return message >= 0 && decoder_.acceptedCount(message) > 0 &&
+           now - decoder_.lastAccepted(message) <= stale_after_ns_[message];
+  }
+
+  bool isNew(Quantity q, int message, std::int64_t now) const {
+    return fresh(message, now) &&
+           decoder_.sample(q).sequence != used_sequence_[static_cast<int>(q)];
+  }
+
+  void step(std::int64_t now) {
+    EstimateSnapshot& e = last_;
+    e.technique = technique_;
+    std::uint8_t validity = 0;
+    const bool steering_fresh = fresh(steering_, now);
+    const bool imu_fresh = fresh(imu_, now);
+    const bool speed_fresh = fresh(speed_, now);
+    if (steering_fresh) validity |= kValidSteeringFresh;
+    if (imu_fresh) validity |= kValidImuFresh;
+    if (speed_fresh) validity |= kValidSpeedFresh;
+    const bool now_fresh[3] = {steering_fresh, imu_fresh, speed_fresh};
+    for (int i = 0; i < 3; ++i) {
+      if (was_fresh_[i] && !now_fresh[i]) ++counters_.stale_events;
+      was_fresh_[i] = now_fresh[i];
+    }
+
+    const LatchedSample& steer = decoder_.sample(Quantity::kSteeringWheelAngle);
+    const LatchedSample& ax = decoder_.sample(Quantity::kLongitudinalAccel);
+    if (steer.sequence == 0 || ax.sequence == 0) {
+      // No input yet: nothing to predict with. Report, do not step.
+      e.mode = UpdateMode::kNotStepped;
+      e.validity = validity;
+      snapshotState();
+      emit();
+      return;
+    }
+    if (!started_) start();
+
+    using Input = typename Filter::Input;
+    const Input u(static_cast<T>(steer.value / filter_config_.vehicle.steering_ratio),
+                  static_cast<T>(ax.value));
+    typename Filter::Measurement y;
+    const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
+    const int row_message[3] = {speed_, imu_, imu_};
+    for (int i = 0; i < 3; ++i) {
+      if (isNew(rows[i], row_message[i], now)) {
+        y.value(i) = static_cast<T>(decoder_.sample(rows[i]).value);
+        y.present = static_cast<std::uint8_t>(y.present | (1u << i));
+        used_sequence_[static_cast<int>(rows[i])] = decoder_.sample(rows[i]).sequence;
+      }
+    }
+    const auto& status = filter_.step(u, y);
+    ++counters_.steps;
+    if (status.fused != 0) last_fused_ns_ = now;
+
+    const bool inputs_held = !steering_fresh || !imu_fresh;
+    const bool inputs_expired =
+        now - steer.time_ns > config_.input_hold_ns || now - ax.time_ns > config_.input_hold_ns;
+    const bool unobserved = now - last_fused_ns_ > config_.input_hold_ns;
+    if (inputs_held) validity |= kValidInputHeld;
+    if (!inputs_expired && !unobserved && !status.has(estimator::kReset)) {
+      validity |= kValidEstimate;
+    }
+    e.mode = y.present == 0   ? UpdateMode::kPredictOnly
+             : y.present == 7 ? UpdateMode::kFull
+                              : UpdateMode::kPartial;
+    e.validity = validity;
+    e.faults = status.faults;
+    e.nis = static_cast<double>(status.nis);
+    e.nis_dof = status.nis_dof;
+    e.reset_count = status.reset_count;
+    snapshotState();
+    emit();
+  }
+
+  // The first step starts from the measured speed when there is one (not the configured x0).
+  void start() {
+    started_ = true;
+    const LatchedSample& v = decoder_.sample(Quantity::kSpeed);
+    if (v.sequence > 0) {
+      estimator::FilterConfig c = filter_config_;
+      c.x0[0] = v.value;
+      filter_.configure(c);
+    }
+    last_fused_ns_ = 0;
+  }
+
+  void snapshotState() {
+    EstimateSnapshot& e = last_;
+    const auto x = filter_.state();
+    e.vx = static_cast<double>(x(0));
+    e.vy = static_cast<double>(x(1));
+    e.yaw_rate = static_cast<double>(x(2));
+    e.fxf = static_cast<double>(x(3));
+    e.fxr = static_cast<double>(x(4));
+    e.sideslip = static_cast<double>(filter_.sideslip());
+    e.sd_vx = static_cast<double>(filter_.standardDeviation(0));
+    e.sd_vy = static_cast<double>(filter_.standardDeviation(1));
+    e.sd_yaw_rate = static_cast<double>(filter_.standardDeviation(2));
+    e.sd_fxf = static_cast<double>(filter_.standardDeviation(3));
+    e.sd_fxr = static_cast<double>(filter_.standardDeviation(4));
+    // beta = atan2(Vy, Vx): first-order propagation of the (Vx, Vy) block of P.
+    const auto P = filter_.covariance();
+    const double d = e.vx * e.vx + e.vy * e.vy;
+    if (d > 0.0) {
+      const double jx = -e.vy / d;
+      const double jy = e.vx / d;
+      const double var = jx * jx * static_cast<double>(P(0, 0)) +
+                         2.0 * jx * jy * static_cast<double>(P(0, 1)) +
+                         jy * jy * static_cast<double>(P(1, 1));
+      e.sd_sideslip = std::sqrt(var > 0.0 ? var : 0.0);
+    } else {
+      e.sd_sideslip = std::numeric_limits<double>::infinity();
+    }
+  }
+
+  void emit() {
+    hal::CanFrame frames[kOutputFrames];
+    last_.validity = encoder_.encode(last_, counters_, bus_.status(), frames);
+    for (const hal::CanFrame& f : frames) {
+      if (bus_.send(f) == hal::SendResult::kSent) {
+        ++counters_.sent;
+      } else {
+        ++counters_.send_dropped;
+      }
+    }
+  }
+
+  Bus& bus_;
+  Clock& clock_;
+  LoopConfig config_;
+  estimator::FilterConfig filter_config_;
+  Filter filter_;
+  InputDecoder decoder_;
+  OutputEncoder encoder_;
+  FrameCounters counters_;
+  EstimateSnapshot last_;
+  std::array<hal::RxFrame, 32> rx_{};
+  std::int64_t stale_after_ns_[kMaxInputMessages] = {};
+  std::int64_t trigger_cycle_ns_ = 10'000'000;
+  std::int64_t virtual_now_ = 0;
+  std::int64_t last_fused_ns_ = 0;
+  std::uint32_t used_sequence_[kQuantityCount] = {};
+  bool was_fresh_[3] = {};
+  bool started_ = false;
+  std::uint8_t technique_;
+  int steering_ = -1;
+  int imu_ = -1;
+  int speed_ = -1;
+};
+
+}  // namespace vse::app

@@ -1,0 +1,117 @@
+// Classifies, checks and decodes received frames, and latches the latest accepted sample of
+// every input quantity with its time. One verdict per frame, so that every frame is counted
+// once: accepted, or rejected under exactly one reason.
+#pragma once
+
+#include <cstdint>
+
+#include "vse/app/frame_counters.hpp"
+#include "vse/app/input_protocol.hpp"
+#include "vse/can/codec.hpp"
+#include "vse/can/e2e.hpp"
+#include "vse/hal/can_frame.hpp"
+
+namespace vse::app {
+
+struct LatchedSample {
+  double value = 0.0;          // SI
+  std::int64_t time_ns = 0;    // when it was accepted
+  std::uint32_t sequence = 0;  // accepted frames so far (0: never received)
+};
+
+struct FrameVerdict {
+  bool accepted = false;
+  RejectReason reason = RejectReason::kCount;
+  int message = -1;  // index in the InputProtocol, -1 if the frame is not one of its messages
+  bool triggers_step = false;
+};
+
+class InputDecoder {
+ public:
+  explicit constexpr InputDecoder(const InputProtocol& protocol, std::uint8_t e2e_max_delta = 3)
+      : protocol_(protocol) {
+    for (auto& r : receivers_) r = can::E2eReceiver(e2e_max_delta);
+  }
+
+  // Checks one frame; on acceptance latches its signals at `time_ns`. Updates the counters.
+  FrameVerdict process(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
+    ++counters.received;
+    FrameVerdict v = classify(f, time_ns, counters);
+    if (v.accepted) {
+      ++counters.accepted;
+    } else {
+      ++counters.rejected[static_cast<int>(v.reason)];
+    }
+    return v;
+  }
+
+  const LatchedSample& sample(Quantity q) const { return latch_[static_cast<int>(q)]; }
+  // Time of the last accepted frame of message i (0 if none yet) and its sequence.
+  std::int64_t lastAccepted(int i) const { return last_accepted_ns_[i]; }
+  std::uint32_t acceptedCount(int i) const { return accepted_count_[i]; }
+  const InputProtocol& protocol() const { return protocol_; }
+
+ private:
+  FrameVerdict classify(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
+    FrameVerdict v;
+    if (f.error()) return reject(v, RejectReason::kErrorFrame);
+    if (f.remote()) return reject(v, RejectReason::kRemote);
+    for (int i = 0; i < protocol_.message_count; ++i) {
+      const can::MessageDef& m = *protocol_.messages[i].message;
+      if (m.id == f.id && m.extended == f.extended()) v.message = i;
+    }
+    if (v.message < 0) {
+      return reject(v, f.extended() ? RejectReason::kExtended : RejectReason::kUnknownId);
+    }
+    const MessageBinding& b = protocol_.messages[v.message];
+    const can::MessageDef& m = *b.message;
+    if (f.len != m.dlc) return reject(v, RejectReason::kLength);
+    if (m.protection == can::Protection::kE2eP11) {
+      const auto e2e = receivers_[v.message].check(m.data_id, f.data, f.len, m.dlc);
+      switch (e2e.status) {
+        case can::E2eStatus::kOk:
+          break;
+        case can::E2eStatus::kOkSomeLost:
+          counters.lost += e2e.lost;
+          break;
+        case can::E2eStatus::kRepeated:
+          return reject(v, RejectReason::kRepeated);
+        case can::E2eStatus::kWrongSequence:
+          return reject(v, RejectReason::kSequence);
+        default:
+          return reject(v, RejectReason::kCrc);
+      }
+    }
+    double values[4] = {};
+    for (int s = 0; s < b.signal_count; ++s) {
+      const can::Decoded d = can::decode(f.data, m.signal(b.signals[s].signal));
+      if (d.status == can::DecodeStatus::kNotAvailable) return reject(v, RejectReason::kInvalid);
+      if (d.status == can::DecodeStatus::kOutOfRange) return reject(v, RejectReason::kRange);
+      values[s] = d.value * b.signals[s].to_si;
+    }
+    for (int s = 0; s < b.signal_count; ++s) {
+      LatchedSample& l = latch_[static_cast<int>(b.signals[s].quantity)];
+      l.value = values[s];
+      l.time_ns = time_ns;
+      ++l.sequence;
+    }
+    last_accepted_ns_[v.message] = time_ns;
+    ++accepted_count_[v.message];
+    v.accepted = true;
+    v.triggers_step = b.triggers_step;
+    return v;
+  }
+
+  static FrameVerdict reject(FrameVerdict v, RejectReason r) {
+    v.reason = r;
+    return v;
+  }
+
+  InputProtocol protocol_;
+  can::E2eReceiver receivers_[kMaxInputMessages];
+  LatchedSample latch_[kQuantityCount];
+  std::int64_t last_accepted_ns_[kMaxInputMessages] = {};
+  std::uint32_t accepted_count_[kMaxInputMessages] = {};
+};
+
+}  // namespace vse::app

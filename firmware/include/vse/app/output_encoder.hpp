@@ -1,0 +1,158 @@
+// Builds the firmware's output frames (VSE_VELOCITY, VSE_YAW_FORCE, VSE_SIGMA, VSE_STATUS,
+// VSE_DIAG) from one step's estimate, with E2E protection. A value outside its signal's range
+// is sent clamped and flagged in the status frame (validity bit 6), never wrapped.
+#pragma once
+
+#include <cstdint>
+
+#include "vse/app/frame_counters.hpp"
+#include "vse/can/codec.hpp"
+#include "vse/can/e2e.hpp"
+#include "vse/hal/can_bus.hpp"
+#include "vse/protocol/vse_protocol.hpp"
+
+namespace vse::app {
+
+// Validity bits of VSE_STATUS (the DBC's comment documents the same).
+enum Validity : std::uint8_t {
+  kValidEstimate = 1u << 0,
+  kValidSteeringFresh = 1u << 1,
+  kValidImuFresh = 1u << 2,
+  kValidSpeedFresh = 1u << 3,
+  kValidInputHeld = 1u << 4,
+  kValidBusOk = 1u << 5,
+  kValidOutputClamped = 1u << 6,
+};
+
+enum class UpdateMode : std::uint8_t { kFull = 0, kPartial = 1, kPredictOnly = 2, kNotStepped = 3 };
+
+struct EstimateSnapshot {
+  double vx = 0, vy = 0, yaw_rate = 0, fxf = 0, fxr = 0, sideslip = 0;  // SI
+  double sd_vx = 0, sd_vy = 0, sd_yaw_rate = 0, sd_fxf = 0, sd_fxr = 0, sd_sideslip = 0;
+  std::uint8_t technique = 0;
+  std::uint8_t validity = 0;
+  UpdateMode mode = UpdateMode::kNotStepped;
+  std::uint8_t nis_dof = 0;
+  std::uint32_t faults = 0;
+  double nis = 0;
+  std::uint32_t reset_count = 0;
+};
+
+inline constexpr int kOutputFrames = 5;
+inline constexpr int kDiagPages = 10;
+
+class OutputEncoder {
+ public:
+  // Fills out[0..kOutputFrames) and returns the validity byte that went out.
+  std::uint8_t encode(const EstimateSnapshot& e, const FrameCounters& c, const hal::BusStatus& bus,
+                      hal::CanFrame (&out)[kOutputFrames]) {
+    namespace p = vse::protocol;
+    std::uint8_t flags = 0;
+    start(out[0], p::kVseVelocity);
+    flags |= put(out[0], p::kVseVelocity, p::vse_velocity::kVx, e.vx);
+    flags |= put(out[0], p::kVseVelocity, p::vse_velocity::kVy, e.vy);
+    flags |= put(out[0], p::kVseVelocity, p::vse_velocity::kSideslip, e.sideslip);
+
+    start(out[1], p::kVseYawForce);
+    flags |= put(out[1], p::kVseYawForce, p::vse_yaw_force::kYawRate, e.yaw_rate);
+    flags |= put(out[1], p::kVseYawForce, p::vse_yaw_force::kFrontForce, e.fxf);
+    flags |= put(out[1], p::kVseYawForce, p::vse_yaw_force::kRearForce, e.fxr);
+
+    start(out[2], p::kVseSigma);
+    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kSideslipSigma, e.sd_sideslip);
+    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kYawRateSigma, e.sd_yaw_rate);
+    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kVxSigma, e.sd_vx);
+    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kVySigma, e.sd_vy);
+    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kFrontForceSigma, e.sd_fxf);
+    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kRearForceSigma, e.sd_fxr);
+
+    std::uint8_t validity = e.validity;
+    if (flags != 0) validity |= kValidOutputClamped;
+    if (bus.state == hal::BusState::kUp) validity |= kValidBusOk;
+    start(out[3], p::kVseStatus);
+    put(out[3], p::kVseStatus, p::vse_status::kTechnique, e.technique);
+    put(out[3], p::kVseStatus, p::vse_status::kValidity, validity);
+    put(out[3], p::kVseStatus, p::vse_status::kUpdateMode, static_cast<double>(e.mode));
+    put(out[3], p::kVseStatus, p::vse_status::kNisDof, e.nis_dof);
+    put(out[3], p::kVseStatus, p::vse_status::kFaults, e.faults & 0xFFFFu);
+    put(out[3], p::kVseStatus, p::vse_status::kNis, e.nis);  // saturates at 25.5
+    put(out[3], p::kVseStatus, p::vse_status::kResetCount, e.reset_count % 256u);
+
+    encodeDiag(out[4], c, bus);
+    for (int i = 0; i < kOutputFrames; ++i) senders_[i].protect(kDefs[i]->data_id, out[i].data, 8);
+    return validity;
+  }
+
+ private:
+  static constexpr const can::MessageDef* kDefs[kOutputFrames] = {
+      &protocol::kVseVelocity, &protocol::kVseYawForce, &protocol::kVseSigma, &protocol::kVseStatus,
+      &protocol::kVseDiag};
+
+  static void start(hal::CanFrame& f, const can::MessageDef& m) {
+    f = hal::CanFrame{};
+    f.id = m.id;
+    f.len = m.dlc;
+  }
+  static std::uint8_t put(hal::CanFrame& f, const can::MessageDef& m, std::uint8_t signal,
+                          double value) {
+    return can::encode(f.data, m.signal(signal), value);
+  }
+
+  void encodeDiag(hal::CanFrame& f, const FrameCounters& c, const hal::BusStatus& bus) {
+    namespace d = vse::protocol::vse_diag;
+    const can::MessageDef& m = protocol::kVseDiag;
+    auto r = [&](RejectReason reason) { return c.rejectedFor(reason); };
+    std::uint32_t a = 0;
+    std::uint32_t b = 0;
+    std::uint8_t sa = 0;
+    std::uint8_t sb = 0;
+    switch (page_) {
+      case 0:
+        a = c.received, b = c.accepted, sa = d::kRxFrames, sb = d::kRxAccepted;
+        break;
+      case 1:
+        a = r(RejectReason::kCrc), b = r(RejectReason::kLength);
+        sa = d::kRejectedCrc, sb = d::kRejectedLength;
+        break;
+      case 2:
+        a = r(RejectReason::kRepeated), b = r(RejectReason::kSequence);
+        sa = d::kRejectedRepeated, sb = d::kRejectedSequence;
+        break;
+      case 3:
+        a = r(RejectReason::kInvalid), b = r(RejectReason::kRange);
+        sa = d::kRejectedInvalid, sb = d::kRejectedRange;
+        break;
+      case 4:
+        a = r(RejectReason::kUnknownId), b = r(RejectReason::kExtended);
+        sa = d::kRejectedUnknownId, sb = d::kRejectedExtended;
+        break;
+      case 5:
+        a = r(RejectReason::kRemote), b = r(RejectReason::kErrorFrame);
+        sa = d::kRejectedRemote, sb = d::kRejectedErrorFrame;
+        break;
+      case 6:
+        a = c.lost, b = c.stale_events, sa = d::kLostFrames, sb = d::kStaleEvents;
+        break;
+      case 7:
+        a = c.missed_deadlines, b = c.skipped_cycles;
+        sa = d::kMissedDeadlines, sb = d::kSkippedCycles;
+        break;
+      case 8:
+        a = c.send_dropped, b = bus.rx_overflow, sa = d::kTxDropped, sb = d::kRxOverflow;
+        break;
+      default:
+        a = bus.bus_errors, b = bus.reopens, sa = d::kBusErrors, sb = d::kBusReopens;
+        break;
+    }
+    start(f, m);
+    put(f, m, d::kPage, page_);
+    put(f, m, sa, a % (1u << 24));  // counters go out modulo 2^24 (the DBC says so)
+    put(f, m, sb, b % (1u << 24));
+    page_ = static_cast<std::uint8_t>((page_ + 1) % kDiagPages);
+  }
+
+  can::E2eSender senders_[kOutputFrames];
+  std::uint8_t page_ = 0;
+};
+
+}  // namespace vse::app

@@ -1,0 +1,144 @@
+// The generic, heap-free signal codec: packs and unpacks any signal a SignalDef describes
+// (Intel or Motorola, signed or unsigned, 1..64 bits, factor/offset) in a classic 8-byte frame.
+// Raw bits are moved with one 64-bit load and shift, not bit by bit.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "vse/can/signal.hpp"
+
+namespace vse::can {
+
+inline constexpr std::size_t kClassicPayload = 8;
+
+namespace detail {
+
+inline constexpr std::uint64_t mask(std::uint8_t length) {
+  return length >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << length) - 1u;
+}
+
+inline constexpr std::uint64_t loadLittle(const std::uint8_t* d) {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | d[i];
+  return v;
+}
+
+inline constexpr std::uint64_t loadBig(const std::uint8_t* d) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | d[i];
+  return v;
+}
+
+inline constexpr void storeLittle(std::uint8_t* d, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i, v >>= 8) d[i] = static_cast<std::uint8_t>(v & 0xFFu);
+}
+
+inline constexpr void storeBig(std::uint8_t* d, std::uint64_t v) {
+  for (int i = 7; i >= 0; --i, v >>= 8) d[i] = static_cast<std::uint8_t>(v & 0xFFu);
+}
+
+// Position of the signal's LSB counted from the LSB of the 64-bit word the order loads.
+inline constexpr unsigned lsbShift(const SignalDef& s) {
+  if (s.order == ByteOrder::kIntel) return s.start_bit;
+  // Motorola: the start bit is the MSB in sawtooth numbering; in big-endian linear numbering
+  // (bit 0 = MSB of byte 0) it is byte*8 + (7 - bit), and the LSB lies length-1 bits after it.
+  const unsigned msb_linear = (s.start_bit / 8u) * 8u + (7u - s.start_bit % 8u);
+  return 63u - (msb_linear + s.length - 1u);
+}
+
+}  // namespace detail
+
+// Raw bits of a signal (unsigned, not sign-extended).
+inline constexpr std::uint64_t extractRaw(const std::uint8_t* data, const SignalDef& s) {
+  const std::uint64_t word =
+      s.order == ByteOrder::kIntel ? detail::loadLittle(data) : detail::loadBig(data);
+  return (word >> detail::lsbShift(s)) & detail::mask(s.length);
+}
+
+inline constexpr void insertRaw(std::uint8_t* data, const SignalDef& s, std::uint64_t raw) {
+  const unsigned shift = detail::lsbShift(s);
+  const std::uint64_t m = detail::mask(s.length) << shift;
+  if (s.order == ByteOrder::kIntel) {
+    detail::storeLittle(data, (detail::loadLittle(data) & ~m) | ((raw << shift) & m));
+  } else {
+    detail::storeBig(data, (detail::loadBig(data) & ~m) | ((raw << shift) & m));
+  }
+}
+
+// The raw value as an integer, sign-extended for signed signals.
+inline constexpr std::int64_t rawToInteger(const SignalDef& s, std::uint64_t raw) {
+  if (!s.is_signed || s.length >= 64) return static_cast<std::int64_t>(raw);
+  const std::uint64_t sign = std::uint64_t{1} << (s.length - 1u);
+  return static_cast<std::int64_t>((raw ^ sign) - sign);
+}
+
+inline constexpr std::int64_t rawMin(const SignalDef& s) {
+  if (!s.is_signed) return 0;
+  return s.length >= 64 ? std::numeric_limits<std::int64_t>::min()
+                        : -(std::int64_t{1} << (s.length - 1u));
+}
+
+inline constexpr std::int64_t rawMax(const SignalDef& s) {
+  if (s.length >= 64) return std::numeric_limits<std::int64_t>::max();
+  return s.is_signed ? (std::int64_t{1} << (s.length - 1u)) - 1
+                     : static_cast<std::int64_t>(detail::mask(s.length));
+}
+
+enum class DecodeStatus : std::uint8_t {
+  kOk,
+  kNotAvailable,  // the raw value the DBC names "SNA": the sender has no valid value
+  kOutOfRange,    // physical value outside the DBC's [minimum, maximum]
+};
+
+struct Decoded {
+  double value;  // physical, in the DBC's unit (NaN when not available)
+  DecodeStatus status;
+};
+
+inline Decoded decode(const std::uint8_t* data, const SignalDef& s) {
+  const std::int64_t raw = rawToInteger(s, extractRaw(data, s));
+  if (s.has_invalid && raw == s.invalid_raw) {
+    return {std::numeric_limits<double>::quiet_NaN(), DecodeStatus::kNotAvailable};
+  }
+  const double value = static_cast<double>(raw) * s.factor + s.offset;
+  if (s.hasRange() && (value < s.minimum || value > s.maximum)) {
+    return {value, DecodeStatus::kOutOfRange};
+  }
+  return {value, DecodeStatus::kOk};
+}
+
+// Flags of encode(): what happened to a value that did not fit.
+enum EncodeFlag : std::uint8_t {
+  kEncodeOk = 0,
+  kEncodeClamped = 1u << 0,    // outside the range: the nearest end was sent, never a wrap
+  kEncodeNotFinite = 1u << 1,  // NaN/Inf: the SNA value was sent (or 0 if the signal has none)
+};
+
+// Writes the physical value (DBC unit) into the frame, rounded to the nearest raw step.
+inline std::uint8_t encode(std::uint8_t* data, const SignalDef& s, double value) {
+  std::uint8_t flags = kEncodeOk;
+  std::int64_t raw = 0;
+  if (!std::isfinite(value)) {
+    flags = kEncodeNotFinite;
+    raw = s.has_invalid ? s.invalid_raw : 0;
+  } else {
+    if (s.hasRange() && (value < s.minimum || value > s.maximum)) {
+      flags = kEncodeClamped;
+      value = value < s.minimum ? s.minimum : s.maximum;
+    }
+    const double r = std::nearbyint((value - s.offset) / s.factor);
+    const auto lo = static_cast<double>(rawMin(s));
+    const auto hi = static_cast<double>(rawMax(s));
+    if (r < lo || r > hi) flags = kEncodeClamped;
+    raw = r < lo ? rawMin(s) : (r > hi ? rawMax(s) : static_cast<std::int64_t>(r));
+    // A valid value never goes out as the SNA pattern.
+    if (s.has_invalid && raw == s.invalid_raw) raw += raw < 0 ? 1 : -1;
+  }
+  insertRaw(data, s, static_cast<std::uint64_t>(raw) & detail::mask(s.length));
+  return flags;
+}
+
+}  // namespace vse::can

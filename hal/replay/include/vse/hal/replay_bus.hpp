@@ -1,0 +1,80 @@
+// A CAN bus that replays a candump log and writes what is sent as another candump log, on a
+// virtual clock: nothing waits, so a replay runs as fast as the machine allows and gives the
+// same output every time. The log is read into memory when it is opened (start-up); receive
+// and send do not allocate.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "vse/hal/can_bus.hpp"
+#include "vse/hal/candump.hpp"
+
+namespace vse::hal {
+
+// Virtual time, ns on the log's clock: sleepUntil jumps to the deadline.
+class ReplayClock {
+ public:
+  std::int64_t now() const { return now_; }
+  void sleepUntil(std::int64_t t) {
+    if (t > now_) now_ = t;
+  }
+  void set(std::int64_t t) { now_ = t; }
+
+ private:
+  std::int64_t now_ = 0;
+};
+
+struct ReplayLoadReport {
+  std::size_t frames = 0;
+  std::size_t skipped_other_interface = 0;
+  std::size_t malformed_lines = 0;  // also counts CAN FD lines
+  std::size_t first_bad_line = 0;   // 1-based, 0 if none
+};
+
+class ReplayBus {
+ public:
+  explicit ReplayBus(ReplayClock& clock) : clock_(clock) {}
+
+  // Reads the whole log (frames of `interface` only, or all if it is empty) and sets the clock
+  // to the first frame's time. False (with `error`) if the file cannot be read.
+  bool open(const std::string& path, const std::string& interface, ReplayLoadReport& report,
+            std::string& error);
+  // Where sent frames go (candump format, stamped with the virtual clock), and the interface
+  // name the lines carry; nullptr discards them.
+  void setOutput(std::FILE* out, std::string interface) {
+    out_ = out;
+    out_interface_ = std::move(interface);
+  }
+
+  std::size_t receive(std::span<RxFrame> out) {
+    std::size_t n = 0;
+    while (n < out.size() && next_ < frames_.size() &&
+           frames_[next_].timestamp_ns <= clock_.now()) {
+      out[n++] = frames_[next_++];
+    }
+    return n;
+  }
+  SendResult send(const CanFrame& f);
+  BusStatus status() const { return {}; }
+  bool endOfInput() const { return next_ >= frames_.size(); }
+  // Time of the next frame to deliver (the last frame's time at the end).
+  std::int64_t nextFrameTime() const {
+    return frames_.empty() ? 0 : frames_[next_ < frames_.size() ? next_ : next_ - 1].timestamp_ns;
+  }
+
+ private:
+  ReplayClock& clock_;
+  std::vector<RxFrame> frames_;
+  std::size_t next_ = 0;
+  std::FILE* out_ = nullptr;
+  std::string out_interface_ = "vcan0";
+};
+
+static_assert(CanBus<ReplayBus>);
+static_assert(Clock<ReplayClock>);
+
+}  // namespace vse::hal

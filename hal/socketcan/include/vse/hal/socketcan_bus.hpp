@@ -1,0 +1,55 @@
+// The Linux SocketCAN backend (NOTES section 7): a raw CAN socket with exact-id receive filters,
+// error frames for bus-off/restart, software receive timestamps (converted to CLOCK_MONOTONIC)
+// and the kernel's receive-overflow count. An interface that goes down keeps its socket (reads
+// and sends fail with ENETDOWN until it is up again); one that is removed (ENODEV) is closed and
+// reopened once it exists again. A send the queue refuses (ENOBUFS) is dropped and counted,
+// never retried. Non-blocking throughout: the loop never waits on the bus.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "vse/hal/can_bus.hpp"
+
+namespace vse::hal {
+
+class SocketCanBus {
+ public:
+  static constexpr std::size_t kMaxFilters = 64;
+
+  SocketCanBus() = default;
+  SocketCanBus(const SocketCanBus&) = delete;
+  SocketCanBus& operator=(const SocketCanBus&) = delete;
+  ~SocketCanBus();
+
+  // Opens `interface` and installs exact receive filters for the standard ids given (all
+  // frames are received if `ids` is empty). False, with a message, if the socket cannot be
+  // created at all (no CAN in the kernel) or the interface does not exist.
+  bool open(const std::string& interface, std::span<const std::uint32_t> ids, std::string& error);
+
+  std::size_t receive(std::span<RxFrame> out);
+  SendResult send(const CanFrame& f);
+  BusStatus status() const { return status_; }
+  bool endOfInput() const { return false; }
+
+ private:
+  bool openSocket(std::string& error);
+  void closeSocket();
+  void onError(int err);
+  void tryReopen();
+  void onErrorFrame(std::uint32_t error_class);
+
+  int fd_ = -1;
+  std::string interface_;
+  std::uint32_t ids_[kMaxFilters] = {};
+  std::size_t id_count_ = 0;
+  BusStatus status_{};
+  std::uint32_t last_overflow_ = 0;
+  std::int64_t next_reopen_ns_ = 0;
+};
+
+static_assert(CanBus<SocketCanBus>);
+
+}  // namespace vse::hal
