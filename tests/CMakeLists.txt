@@ -25,7 +25,8 @@ target_compile_definitions(vse_unit_tests PRIVATE VSE_TEST_DATA_DIR="${CMAKE_CUR
 gtest_discover_tests(vse_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(vse_no_alloc_tests no_alloc_test.cpp)
-target_link_libraries(vse_no_alloc_tests PRIVATE vse_estimator GTest::gtest_main)
+target_include_directories(vse_no_alloc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
+target_link_libraries(vse_no_alloc_tests PRIVATE vse_estimator vse_app vse_hal_memory GTest::gtest_main)
 # The replaced operators pair new with malloc and delete with free by design.
 target_compile_options(vse_no_alloc_tests PRIVATE -Wall -Wextra -Werror -Wno-mismatched-new-delete)
 gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
@@ -70,3 +71,60 @@ add_test(NAME eval_regression_subset
     -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/eval_subset.md
     -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/eval_subset.md
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_eval_subset.cmake)
+
+# The bus firmware: codec, E2E, candump, and the loop on the in-memory bus and replay backend.
+add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp)
+target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
+target_link_libraries(vse_firmware_tests PRIVATE vse_app vse_hal_memory vse_hal_replay vse_tools_common
+                                                 GTest::gtest_main vse_warnings)
+gtest_discover_tests(vse_firmware_tests DISCOVERY_TIMEOUT 60)
+
+# The firmware's golden output: the committed 8 s double lane change (vse-sim --maneuver dlc
+# --seed 1 --duration 8 --candump) replayed in both step modes.
+foreach(mode IN ITEMS imu period)
+  add_test(NAME golden_firmware_${mode}
+    COMMAND ${CMAKE_COMMAND}
+      -DFIRMWARE=$<TARGET_FILE:vse-firmware>
+      -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump
+      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.firmware_${mode}.golden.candump
+      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/dlc_8s.firmware_${mode}.candump
+      -DARGS=--step-on\ ${mode}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_firmware_golden.cmake)
+endforeach()
+
+# The command-line contract of vse-firmware.
+set(firmware $<TARGET_FILE:vse-firmware>)
+add_test(NAME firmware_cli_help COMMAND ${firmware} --help)
+set_tests_properties(firmware_cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: vse-firmware")
+add_test(NAME firmware_cli_unknown_option COMMAND ${firmware} --frobnicate)
+set_tests_properties(firmware_cli_unknown_option PROPERTIES WILL_FAIL TRUE)
+add_test(NAME firmware_cli_bad_technique COMMAND ${firmware} --technique KALMAN --replay x.log)
+set_tests_properties(firmware_cli_bad_technique PROPERTIES WILL_FAIL TRUE)
+add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
+set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
+# No CAN in this kernel (or no such interface): a clear message and a failing exit code.
+add_test(NAME firmware_cli_no_interface COMMAND ${firmware} --interface vse_no_such_can0)
+set_tests_properties(firmware_cli_no_interface PROPERTIES
+  PASS_REGULAR_EXPRESSION "no such interface|no CAN support")
+
+# The DBC tools (generator parser on a real car's DBC, Python codec), and the README's frame
+# table against the DBC.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME dbc_tools COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_dbc_tools.py)
+add_test(NAME readme_frame_table_matches_dbc
+  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py
+    ${PROJECT_SOURCE_DIR}/firmware/protocol/vse.dbc --check-markdown ${PROJECT_SOURCE_DIR}/README.md)
+
+# Real vcan (issue 4 points 2-5): inside user-mode Linux on machines without CAN in the kernel.
+# Needs user-mode-linux, kmod, can-utils, iproute2 and python3-can (tools/setup.sh installs
+# them). Behaviour only: no timing assertions. The sanitize preset turns them off: ASan cannot
+# map its shadow memory in user-mode Linux's smaller process address space.
+option(VSE_VCAN_TESTS "Run the vcan tests (boots user-mode Linux where the kernel has no CAN)" ON)
+if(VSE_VCAN_TESTS)
+  foreach(name IN ITEMS replay_equivalence python_client bad_input faults)
+    add_test(NAME vcan_${name}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
+        ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_${name}.sh ${PROJECT_BINARY_DIR})
+    set_tests_properties(vcan_${name} PROPERTIES LABELS vcan TIMEOUT 300)
+  endforeach()
+endif()

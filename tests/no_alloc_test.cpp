@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "firmware_test_support.hpp"
 #include "vse/estimator/techniques.hpp"
 
 namespace {
@@ -120,6 +121,54 @@ TYPED_TEST(NoAllocation, HundredThousandSteps) {
   EXPECT_EQ(allocationsIn100kSteps<TypeParam>(), 0);
   EXPECT_LT(sizeof(TypeParam), 4096u) << "filter objects stay under 4 KiB";
   std::printf("sizeof = %zu bytes\n", sizeof(TypeParam));
+}
+
+// Issue 4 point 6: the firmware loop on the in-memory bus, 100,000 iterations after start-up:
+// decode and E2E-check the sensor frames, step, encode and send, with sensor gaps, bad frames
+// and a bus that goes down, and not one heap allocation.
+template <typename Filter>
+long allocationsIn100kLoopIterations() {
+  using Bus = vse::hal::MemoryBus<64>;
+  static Bus bus;
+  static vse::hal::ManualClock clock;
+  static vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, Filter> loop(
+      bus, clock, vse::app::LoopConfig{}, defaultConfig(), {});
+  static vse::test::SteadyTurn car;
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  vse::hal::CanFrame sent;
+  for (int k = 0; k < 100000; ++k) {
+    const std::int64_t t = std::int64_t{k} * 10 * vse::test::kMs;
+    car.yaw_rate = 0.2 * std::sin(0.01 * k);
+    const bool imu_gap = k % 1000 >= 900;
+    car.send(bus, t, true, !imu_gap, k % 3000 < 2900);
+    if (k % 777 == 0) {
+      vse::hal::CanFrame junk = car.encoder.imu(0.1, 1.0, 0.0);
+      junk.data[3] ^= 0xFF;  // bad CRC
+      bus.inject(junk, t);
+    }
+    bus.setState(k % 5000 < 4990 ? vse::hal::BusState::kUp : vse::hal::BusState::kDown);
+    clock.sleepUntil(t + 5 * vse::test::kMs);
+    loop.cycle();
+    while (bus.takeSent(sent)) {
+    }
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(loop.counters().balanced());
+  EXPECT_EQ(loop.counters().steps, 100000u);
+  EXPECT_GT(loop.counters().rejectedTotal(), 100u);
+  EXPECT_TRUE(std::isfinite(loop.last().vx));
+  return g_allocations.load() - before;
+}
+
+template <typename Filter>
+class NoAllocationInLoop : public ::testing::Test {};
+using LoopTechniques = ::testing::Types<MlpRaekf<double>, MlpRaekf<float>, MlpRaukf<double>,
+                                        FixedEkf<float>>;
+TYPED_TEST_SUITE(NoAllocationInLoop, LoopTechniques);
+
+TYPED_TEST(NoAllocationInLoop, HundredThousandIterations) {
+  EXPECT_EQ(allocationsIn100kLoopIterations<TypeParam>(), 0);
 }
 
 TEST(NoAllocationHook, CountsWhatItShould) {

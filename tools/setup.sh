@@ -3,7 +3,8 @@
 # sudo; without either it only lists what is missing.
 set -euo pipefail
 packages=(cmake ninja-build g++ clang libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
-          python3-numpy python3-matplotlib valgrind clang-format)
+          python3-numpy python3-matplotlib valgrind clang-format
+          user-mode-linux kmod can-utils iproute2 python3-can)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

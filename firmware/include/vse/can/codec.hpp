@@ -104,7 +104,10 @@ inline Decoded decode(const std::uint8_t* data, const SignalDef& s) {
     return {std::numeric_limits<double>::quiet_NaN(), DecodeStatus::kNotAvailable};
   }
   const double value = static_cast<double>(raw) * s.factor + s.offset;
-  if (s.hasRange() && (value < s.minimum || value > s.maximum)) {
+  // A millionth of a raw step of slack: raw * factor lands a rounding error beyond a limit
+  // that is itself on the raw grid (1023 * 2e-5 > 0.02046 in binary floating point).
+  const double slack = 1e-6 * std::fabs(s.factor);
+  if (s.hasRange() && (value < s.minimum - slack || value > s.maximum + slack)) {
     return {value, DecodeStatus::kOutOfRange};
   }
   return {value, DecodeStatus::kOk};

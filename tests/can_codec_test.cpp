@@ -1,0 +1,204 @@
+// The CAN codec and E2E protection: every signal of the DBC round-trips at its extremes, Intel
+// and Motorola layouts match hand-computed frames, out-of-range values are clamped and flagged
+// (never wrapped), and the CRC and E2E vectors of NOTES section 8 pass.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "vse/can/codec.hpp"
+#include "vse/can/e2e.hpp"
+#include "vse/protocol/vse_protocol.hpp"
+
+namespace {
+
+using vse::can::ByteOrder;
+using vse::can::DecodeStatus;
+using vse::can::SignalDef;
+
+SignalDef makeSignal(std::uint16_t start, std::uint8_t length, ByteOrder order, bool is_signed,
+                     double factor = 1.0, double offset = 0.0, double min = 0.0,
+                     double max = 0.0) {
+  return {"s", start, length, order, is_signed, factor, offset, min, max,
+          vse::can::kNotMultiplexed, false, 0, ""};
+}
+
+TEST(CanCodec, EverySignalOfTheDbcRoundTripsAtItsExtremesAndMidpoint) {
+  int checked = 0;
+  for (const vse::can::MessageDef* m : vse::protocol::kAllMessages) {
+    for (std::uint8_t i = 0; i < m->signal_count; ++i) {
+      const SignalDef& s = m->signal(i);
+      const double lo = s.hasRange() ? s.minimum : static_cast<double>(vse::can::rawMin(s));
+      const double hi = s.hasRange() ? s.maximum : static_cast<double>(vse::can::rawMax(s));
+      for (double v : {lo, hi, 0.5 * (lo + hi)}) {
+        std::uint8_t data[8] = {0xA5, 0x5A, 0xFF, 0x00, 0x3C, 0xC3, 0x0F, 0xF0};
+        std::uint8_t before[8];
+        std::copy(data, data + 8, before);
+        ASSERT_EQ(vse::can::encode(data, s, v), vse::can::kEncodeOk) << m->name << "." << s.name;
+        const vse::can::Decoded d = vse::can::decode(data, s);
+        EXPECT_EQ(d.status, DecodeStatus::kOk) << m->name << "." << s.name << " = " << v;
+        EXPECT_NEAR(d.value, v, 0.5 * s.factor + 1e-12) << m->name << "." << s.name;
+        // Bits outside the signal are untouched.
+        std::uint8_t cleared[8];
+        std::copy(data, data + 8, cleared);
+        std::uint8_t cleared_before[8];
+        std::copy(before, before + 8, cleared_before);
+        vse::can::insertRaw(cleared, s, 0);
+        vse::can::insertRaw(cleared_before, s, 0);
+        for (int b = 0; b < 8; ++b) EXPECT_EQ(cleared[b], cleared_before[b]) << s.name;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+TEST(CanCodec, IntelLayoutMatchesAHandComputedFrame) {
+  // 12-bit unsigned at bit 4, Intel: value 0xABC -> byte0 high nibble C, byte1 AB.
+  const SignalDef s = makeSignal(4, 12, ByteOrder::kIntel, false);
+  std::uint8_t data[8] = {};
+  vse::can::encode(data, s, 0xABC);
+  const std::uint8_t expected[8] = {0xC0, 0xAB, 0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(data[i], expected[i]) << i;
+  // Signed 16-bit Intel at bit 16 (the IMU yaw rate): -1 -> FF FF, -300 deg/s at 0.01.
+  const SignalDef yaw = vse::protocol::kVseImu.signal(vse::protocol::vse_imu::kYawRate);
+  std::uint8_t imu[8] = {};
+  vse::can::encode(imu, yaw, -300.0);  // raw -30000 = 0x8AD0
+  EXPECT_EQ(imu[2], 0xD0);
+  EXPECT_EQ(imu[3], 0x8A);
+  EXPECT_DOUBLE_EQ(vse::can::decode(imu, yaw).value, -300.0);
+}
+
+TEST(CanCodec, MotorolaLayoutMatchesHandComputedFrames) {
+  // The steering angle: Motorola, start (MSB) bit 23, 16 bits -> bytes 2 (MSB) and 3.
+  const SignalDef swa =
+      vse::protocol::kVseSteering.signal(vse::protocol::vse_steering::kSteeringWheelAngle);
+  std::uint8_t data[8] = {};
+  vse::can::encode(data, swa, 100.0);  // raw 2000 = 0x07D0
+  EXPECT_EQ(data[2], 0x07);
+  EXPECT_EQ(data[3], 0xD0);
+  vse::can::encode(data, swa, -0.05);  // raw -1 = 0xFFFF
+  EXPECT_EQ(data[2], 0xFF);
+  EXPECT_EQ(data[3], 0xFF);
+  // A 12-bit Motorola signal that starts mid-byte, like the RAV4's STEER_ANGLE (3|12@0-):
+  // MSB at byte 0 bit 3, so byte 0 low nibble holds bits 11..8 and byte 1 bits 7..0.
+  const SignalDef s = makeSignal(3, 12, ByteOrder::kMotorola, true);
+  std::uint8_t f[8] = {0xF0, 0, 0, 0, 0, 0, 0, 0};
+  vse::can::encode(f, s, 0x123);
+  EXPECT_EQ(f[0], 0xF1);
+  EXPECT_EQ(f[1], 0x23);
+  std::uint8_t neg[8] = {0x0F, 0xFE, 0, 0, 0, 0, 0, 0};  // 0xFFE = -2
+  EXPECT_DOUBLE_EQ(vse::can::decode(neg, s).value, -2.0);
+  // A 10-bit Motorola signal crossing a byte boundary from bit 1 (the RAV4's YAW_RATE 1|10@0+):
+  // bits 9..8 in byte 0 bits 1..0, bits 7..0 in byte 1.
+  const SignalDef y = makeSignal(1, 10, ByteOrder::kMotorola, false);
+  std::uint8_t g[8] = {};
+  vse::can::encode(g, y, 0x2AB);
+  EXPECT_EQ(g[0], 0x02);
+  EXPECT_EQ(g[1], 0xAB);
+}
+
+TEST(CanCodec, SixtyFourBitSignalsAndSingleBits) {
+  const SignalDef all = makeSignal(0, 64, ByteOrder::kIntel, false);
+  std::uint8_t data[8] = {};
+  vse::can::insertRaw(data, all, 0x0123456789ABCDEFull);
+  EXPECT_EQ(vse::can::extractRaw(data, all), 0x0123456789ABCDEFull);
+  EXPECT_EQ(data[0], 0xEF);
+  const SignalDef bit = makeSignal(63, 1, ByteOrder::kIntel, false);
+  std::uint8_t one[8] = {};
+  vse::can::encode(one, bit, 1.0);
+  EXPECT_EQ(one[7], 0x80);
+}
+
+TEST(CanCodec, OutOfRangeIsClampedAndFlaggedNeverWrapped) {
+  const SignalDef vy = vse::protocol::kVseVelocity.signal(vse::protocol::vse_velocity::kVy);
+  std::uint8_t data[8] = {};
+  EXPECT_EQ(vse::can::encode(data, vy, 1e6), vse::can::kEncodeClamped);
+  EXPECT_DOUBLE_EQ(vse::can::decode(data, vy).value, vy.maximum);
+  EXPECT_EQ(vse::can::encode(data, vy, -1e6), vse::can::kEncodeClamped);
+  EXPECT_DOUBLE_EQ(vse::can::decode(data, vy).value, vy.minimum);
+  // A signal with no DBC range clamps at its raw limits.
+  const SignalDef u8 = makeSignal(8, 8, ByteOrder::kIntel, false);
+  EXPECT_EQ(vse::can::encode(data, u8, 300.0), vse::can::kEncodeClamped);
+  EXPECT_EQ(data[1], 0xFF);
+  EXPECT_EQ(vse::can::encode(data, u8, -5.0), vse::can::kEncodeClamped);
+  EXPECT_EQ(data[1], 0x00);
+}
+
+TEST(CanCodec, NotANumberGoesOutAsTheSnaValueAndDecodesAsNotAvailable) {
+  const SignalDef yaw = vse::protocol::kVseImu.signal(vse::protocol::vse_imu::kYawRate);
+  std::uint8_t data[8] = {};
+  EXPECT_EQ(vse::can::encode(data, yaw, std::numeric_limits<double>::quiet_NaN()),
+            vse::can::kEncodeNotFinite);
+  const vse::can::Decoded d = vse::can::decode(data, yaw);
+  EXPECT_EQ(d.status, DecodeStatus::kNotAvailable);
+  EXPECT_TRUE(std::isnan(d.value));
+  // A raw value inside the raw range but outside the DBC range decodes as out of range.
+  vse::can::insertRaw(data, yaw, static_cast<std::uint64_t>(31000));  // 310 deg/s > 300
+  EXPECT_EQ(vse::can::decode(data, yaw).status, DecodeStatus::kOutOfRange);
+}
+
+TEST(Crc8, CheckValuesOfTheJ1850PolynomialVariants) {
+  const std::uint8_t text[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  // SAE J1850 proper: init 0xFF, xorout 0xFF -> 0x4B; E2E Profile 11's effective form -> 0x37.
+  EXPECT_EQ(vse::can::crc8J1850(text, 9, 0xFF) ^ 0xFF, 0x4B);
+  EXPECT_EQ(vse::can::crc8J1850(text, 9, 0x00), 0x37);
+}
+
+TEST(E2eProfile11, VectorsFromTheNotes) {
+  std::uint8_t f0[8] = {};
+  vse::can::e2eProtect(0x123, 0, f0, 8);
+  const std::uint8_t e0[8] = {0xCC, 0x00, 0, 0, 0, 0, 0, 0};
+  std::uint8_t f1[8] = {};
+  vse::can::e2eProtect(0x123, 1, f1, 8);
+  const std::uint8_t e1[8] = {0x91, 0x01, 0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(f0[i], e0[i]) << i;
+    EXPECT_EQ(f1[i], e1[i]) << i;
+  }
+}
+
+class E2eReceiverTest : public ::testing::Test {
+ protected:
+  static constexpr std::uint16_t kId = 0x1101;
+  vse::can::E2eStatus receive(std::uint8_t counter, bool corrupt = false, std::size_t len = 8) {
+    std::uint8_t f[8] = {0, 0, 0x11, 0x22, 0x33, 0x44, 0x55, 0x66};
+    vse::can::e2eProtect(kId, counter, f, 8);
+    if (corrupt) f[5] ^= 0x01;
+    last_ = rx_.check(kId, f, len, 8);
+    return last_.status;
+  }
+  vse::can::E2eReceiver rx_{3};
+  vse::can::E2eReceiver::Result last_{};
+};
+
+TEST_F(E2eReceiverTest, ClassifiesEveryCase) {
+  using S = vse::can::E2eStatus;
+  EXPECT_EQ(receive(5), S::kOk);  // first frame: synchronises
+  EXPECT_EQ(receive(6), S::kOk);
+  EXPECT_EQ(receive(6), S::kRepeated);
+  EXPECT_EQ(receive(8), S::kOkSomeLost);
+  EXPECT_EQ(last_.lost, 1);
+  EXPECT_EQ(receive(11), S::kOkSomeLost);  // delta 3 = max_delta: 2 lost, still OK
+  EXPECT_EQ(last_.lost, 2);
+  EXPECT_EQ(receive(0), S::kWrongSequence);  // 11 -> 0 is a jump of 4 (mod 15)
+  EXPECT_EQ(receive(1), S::kOk);              // resynchronised on the wrong-sequence frame
+  EXPECT_EQ(receive(13), S::kWrongSequence);
+  EXPECT_EQ(receive(14), S::kOk);
+  EXPECT_EQ(receive(0), S::kOk);  // 14 -> 0 is the wrap, consecutive
+  EXPECT_EQ(receive(1, true), S::kError);
+  EXPECT_EQ(receive(1, false, 7), S::kError);
+  EXPECT_EQ(receive(1), S::kOk);  // errors do not move the counter
+  EXPECT_EQ(receive(15), S::kError);  // 15 is not a valid counter value
+}
+
+TEST(E2eProfile11, WrongDataIdIsAnError) {
+  std::uint8_t f[8] = {};
+  vse::can::e2eProtect(0x1100, 0, f, 8);
+  vse::can::E2eReceiver rx;
+  EXPECT_EQ(rx.check(0x1101, f, 8, 8).status, vse::can::E2eStatus::kError);
+  EXPECT_EQ(rx.check(0x1100, f, 8, 8).status, vse::can::E2eStatus::kOk);
+}
+
+}  // namespace

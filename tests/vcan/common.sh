@@ -1,0 +1,35 @@
+# Shared by the vcan tests (sourced). Expects BUILD (the build directory) to be set.
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+FIRMWARE="$BUILD/firmware/vse-firmware"
+SIM="$BUILD/tools/vse-sim"
+DBC="$ROOT/firmware/protocol/vse.dbc"
+PY=/usr/bin/python3
+CLIENT="$PY $ROOT/tests/vcan/vse_client.py"
+DECODE="$PY $ROOT/tools/dbc/candump_decode.py $DBC"
+WORK=$(mktemp -d /tmp/vse-vcan.XXXXXX)
+PIDS=()
+cleanup() {
+  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
+  rm -rf "$WORK"
+}
+trap cleanup EXIT
+failures=0
+check() {  # check "description" command...
+  local what=$1
+  shift
+  if "$@"; then echo "ok   $what"; else echo "FAIL $what"; failures=$((failures + 1)); fi
+}
+# The value of one counter from the firmware's exit summary.
+counter() { tr ' ' '\n' < "$1" | sed -n "s/^$2=//p"; }
+# Waits until a process has exited (after SIGINT), at most 10 s.
+stop() {
+  kill -INT "$1"
+  for _ in $(seq 100); do kill -0 "$1" 2>/dev/null || return 0; sleep 0.1; done
+  echo "process $1 did not end on SIGINT" >&2
+  return 1
+}
+finish() {
+  if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
+  echo "all checks passed"
+}

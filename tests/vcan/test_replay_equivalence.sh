@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Issue 4 point 2: canplayer replays a simulated double lane change onto vcan0 while
+# vse-firmware runs on it (one step per IMU frame) and candump records the bus. The estimate
+# frames on the bus must equal, bit for bit, those of the offline replay of the same log; the
+# sideslip decoded from the bus is compared with the simulation's truth.
+BUILD=$1
+source "$(dirname "$0")/common.sh"
+
+"$SIM" --maneuver dlc --mu 0.8 --seed 3 --output "$WORK/dlc.csv" --candump "$WORK/dlc.log"
+"$FIRMWARE" --replay "$WORK/dlc.log" --step-on imu --output "$WORK/offline.log" --quiet
+
+candump -L vcan0,200:700 > "$WORK/live.log" &
+PIDS+=($!)
+"$FIRMWARE" --interface vcan0 --step-on imu 2> "$WORK/firmware.txt" &
+fw=$!
+PIDS+=($fw)
+sleep 1
+canplayer -I "$WORK/dlc.log"
+sleep 1
+stop "$fw"
+sleep 0.5
+kill -INT "${PIDS[0]}" 2>/dev/null || true
+cat "$WORK/firmware.txt"
+
+estimates() { grep -E ' 20[012]#' "$1" | awk '{print $3}'; }
+estimates "$WORK/offline.log" > "$WORK/offline.frames"
+estimates "$WORK/live.log" > "$WORK/live.frames"
+echo "estimate frames: offline $(wc -l < "$WORK/offline.frames"), live $(wc -l < "$WORK/live.frames")"
+check "the live run sent every estimate frame the offline run did" \
+  test "$(wc -l < "$WORK/live.frames")" -eq "$(wc -l < "$WORK/offline.frames")"
+check "live and offline estimate frames are bit-identical" \
+  cmp -s "$WORK/offline.frames" "$WORK/live.frames"
+check "every received frame accounted for" grep -q 'balanced=yes' "$WORK/firmware.txt"
+check "no frame rejected" test "$(counter "$WORK/firmware.txt" rejected)" -eq 0
+
+$DECODE "$WORK/live.log" --message VSE_VELOCITY > "$WORK/velocity.csv"
+rc=0
+$PY - "$WORK/dlc.csv" "$WORK/velocity.csv" <<'PYEOF' || rc=$?
+import csv, math, sys
+truth = [float(r["beta_true"]) for r in csv.DictReader(open(sys.argv[1]))]
+est = [float(r["Sideslip"]) for r in csv.DictReader(open(sys.argv[2]))]
+n = min(len(truth), len(est))
+rmse = math.sqrt(sum((est[i] - truth[i]) ** 2 for i in range(n)) / n)
+print(f"beta RMSE from the bus against the simulation's truth: {rmse:.3e} rad over {n} steps")
+sys.exit(0 if n > 1900 and rmse < 2e-3 else 1)
+PYEOF
+check "beta RMSE computed from the bus" test "$rc" -eq 0
+finish
