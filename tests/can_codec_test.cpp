@@ -18,10 +18,10 @@ using vse::can::DecodeStatus;
 using vse::can::SignalDef;
 
 SignalDef makeSignal(std::uint16_t start, std::uint8_t length, ByteOrder order, bool is_signed,
-                     double factor = 1.0, double offset = 0.0, double min = 0.0,
-                     double max = 0.0) {
-  return {"s", start, length, order, is_signed, factor, offset, min, max,
-          vse::can::kNotMultiplexed, false, 0, ""};
+                     double factor = 1.0, double offset = 0.0, double min = 0.0, double max = 0.0) {
+  return {"s",    start,  length, order, is_signed,
+          factor, offset, min,    max,   vse::can::kNotMultiplexed,
+          false,  0,      ""};
 }
 
 TEST(CanCodec, EverySignalOfTheDbcRoundTripsAtItsExtremesAndMidpoint) {
@@ -183,13 +183,13 @@ TEST_F(E2eReceiverTest, ClassifiesEveryCase) {
   EXPECT_EQ(receive(11), S::kOkSomeLost);  // delta 3 = max_delta: 2 lost, still OK
   EXPECT_EQ(last_.lost, 2);
   EXPECT_EQ(receive(0), S::kWrongSequence);  // 11 -> 0 is a jump of 4 (mod 15)
-  EXPECT_EQ(receive(1), S::kOk);              // resynchronised on the wrong-sequence frame
+  EXPECT_EQ(receive(1), S::kOk);             // resynchronised on the wrong-sequence frame
   EXPECT_EQ(receive(13), S::kWrongSequence);
   EXPECT_EQ(receive(14), S::kOk);
   EXPECT_EQ(receive(0), S::kOk);  // 14 -> 0 is the wrap, consecutive
   EXPECT_EQ(receive(1, true), S::kError);
   EXPECT_EQ(receive(1, false, 7), S::kError);
-  EXPECT_EQ(receive(1), S::kOk);  // errors do not move the counter
+  EXPECT_EQ(receive(1), S::kOk);      // errors do not move the counter
   EXPECT_EQ(receive(15), S::kError);  // 15 is not a valid counter value
 }
 

@@ -43,10 +43,10 @@ TEST(Candump, RejectsWhatIsNotAClassicFrame) {
   EXPECT_EQ(parseCandumpLine("", r), CandumpParse::kBlank);
   EXPECT_EQ(parseCandumpLine("# comment", r), CandumpParse::kBlank);
   EXPECT_EQ(parseCandumpLine("(1.0) vcan0 123##1DEAD", r), CandumpParse::kCanFd);
-  for (const char* bad : {"1.0 vcan0 123#00", "(1.0 vcan0 123#00", "(1.0) vcan0 1234#00",
-                          "(1.0) vcan0 800#00", "(1.0) vcan0 123#0", "(1.0) vcan0 123#GG",
-                          "(x.0) vcan0 123#00", "(1.0) vcan0 123#001122334455667788",
-                          "(1.0) vcan0", "(1.0)vcan0 123#00"}) {
+  for (const char* bad :
+       {"1.0 vcan0 123#00", "(1.0 vcan0 123#00", "(1.0) vcan0 1234#00", "(1.0) vcan0 800#00",
+        "(1.0) vcan0 123#0", "(1.0) vcan0 123#GG", "(x.0) vcan0 123#00",
+        "(1.0) vcan0 123#001122334455667788", "(1.0) vcan0", "(1.0)vcan0 123#00"}) {
     EXPECT_EQ(parseCandumpLine(bad, r), CandumpParse::kMalformed) << bad;
   }
 }

@@ -73,8 +73,7 @@ TEST_F(FirmwareLoopTest, SteadyTurnGivesEstimatesOnTheBus) {
   int checked = 0;
   for (const auto& f : sent.frames) {
     if (f.id != p::kVseVelocity.id) continue;
-    EXPECT_EQ(rx.check(p::kVseVelocity.data_id, f.data, f.len, 8).status,
-              vse::can::E2eStatus::kOk);
+    EXPECT_EQ(rx.check(p::kVseVelocity.data_id, f.data, f.len, 8).status, vse::can::E2eStatus::kOk);
     ++checked;
   }
   EXPECT_EQ(checked, 300);
@@ -82,13 +81,20 @@ TEST_F(FirmwareLoopTest, SteadyTurnGivesEstimatesOnTheBus) {
 
 TEST_F(FirmwareLoopTest, ImuSilenceIsStaleWithinThreeCyclesPartialThenInvalidThenRecovers) {
   Loop loop(bus, clock, LoopConfig{}, vse::estimator::defaultConfig(), kMlpRaekf);
+  constexpr int kImu = 1;  // index of VSE_IMU in the input protocol
+  using vse::can::E2eStatus;
+  EXPECT_EQ(loop.e2eStatus(kImu, clock.now()), E2eStatus::kNotAvailable);
   for (int k = 0; k < 100; ++k) period(loop);
   ASSERT_TRUE(validity(loop) & vse::app::kValidImuFresh);
+  EXPECT_EQ(loop.e2eStatus(kImu, clock.now()), E2eStatus::kOk);
   int stale_at = -1, invalid_at = -1;
   for (int k = 1; k <= 100; ++k) {  // 1 s without the IMU
     period(loop, true, false, true);
     if (stale_at < 0 && !(validity(loop) & vse::app::kValidImuFresh)) stale_at = k;
     if (invalid_at < 0 && !(validity(loop) & vse::app::kValidEstimate)) invalid_at = k;
+    if (stale_at > 0) {
+      EXPECT_EQ(loop.e2eStatus(kImu, clock.now()), E2eStatus::kNoNewData);
+    }
     if (stale_at > 0 && k > stale_at) {
       EXPECT_EQ(loop.last().mode, UpdateMode::kPartial) << k;  // the speed is still fused
       EXPECT_TRUE(validity(loop) & vse::app::kValidInputHeld);
@@ -101,6 +107,7 @@ TEST_F(FirmwareLoopTest, ImuSilenceIsStaleWithinThreeCyclesPartialThenInvalidThe
   EXPECT_LE(invalid_at, 22);
   EXPECT_EQ(loop.counters().stale_events, 1u);
   for (int k = 0; k < 5; ++k) period(loop);
+  EXPECT_EQ(loop.e2eStatus(kImu, clock.now()), E2eStatus::kOk);
   EXPECT_EQ(loop.last().mode, UpdateMode::kFull);
   EXPECT_TRUE(validity(loop) & vse::app::kValidEstimate);
   EXPECT_NEAR(loop.last().vx, 20.0, 0.05);
@@ -297,8 +304,8 @@ TEST(FirmwareLoopImuMode, InMemoryAndReplayGiveIdenticalOutputs) {
   ASSERT_NE(f, nullptr);
   char line[96];
   for (const auto& r : log) {
-    const std::size_t n = vse::hal::formatCandumpLine(line, sizeof line, r.timestamp_ns, "vcan0",
-                                                      r.frame);
+    const std::size_t n =
+        vse::hal::formatCandumpLine(line, sizeof line, r.timestamp_ns, "vcan0", r.frame);
     std::fprintf(f, "%.*s\n", static_cast<int>(n), line);
   }
   std::fclose(f);
@@ -330,7 +337,8 @@ TEST(FirmwareLoopImuMode, InMemoryAndReplayGiveIdenticalOutputs) {
   ASSERT_EQ(live_out.frames.size(), offline_frames.size());
   for (std::size_t i = 0; i < offline_frames.size(); ++i) {
     ASSERT_EQ(live_out.frames[i].id, offline_frames[i].id) << i;
-    for (int b = 0; b < 8; ++b) ASSERT_EQ(live_out.frames[i].data[b], offline_frames[i].data[b]) << i;
+    for (int b = 0; b < 8; ++b)
+      ASSERT_EQ(live_out.frames[i].data[b], offline_frames[i].data[b]) << i;
   }
 }
 

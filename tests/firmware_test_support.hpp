@@ -18,14 +18,15 @@ inline constexpr std::int64_t kMs = 1'000'000;
 
 // A steady left turn at `speed` and `yaw_rate`, with the paper's steering ratio.
 struct SteadyTurn {
-  double speed = 20.0;     // m/s
-  double yaw_rate = 0.1;   // rad/s
+  double speed = 20.0;    // m/s
+  double yaw_rate = 0.1;  // rad/s
   double steering_ratio = 16.0;
   double wheelbase = 2.57;  // m
   tools::SensorFrameEncoder encoder;
 
   template <typename Bus>
-  void send(Bus& bus, std::int64_t t, bool steering = true, bool imu = true, bool speed_frame = true) {
+  void send(Bus& bus, std::int64_t t, bool steering = true, bool imu = true,
+            bool speed_frame = true) {
     if (steering) {
       const double delta = std::atan(yaw_rate * wheelbase / speed);
       bus.inject(encoder.steering(delta * steering_ratio), t);

@@ -163,8 +163,8 @@ long allocationsIn100kLoopIterations() {
 
 template <typename Filter>
 class NoAllocationInLoop : public ::testing::Test {};
-using LoopTechniques = ::testing::Types<MlpRaekf<double>, MlpRaekf<float>, MlpRaukf<double>,
-                                        FixedEkf<float>>;
+using LoopTechniques =
+    ::testing::Types<MlpRaekf<double>, MlpRaekf<float>, MlpRaukf<double>, FixedEkf<float>>;
 TYPED_TEST_SUITE(NoAllocationInLoop, LoopTechniques);
 
 TYPED_TEST(NoAllocationInLoop, HundredThousandIterations) {

@@ -22,11 +22,11 @@ check() {  # check "description" command...
 }
 # The value of one counter from the firmware's exit summary.
 counter() { tr ' ' '\n' < "$1" | sed -n "s/^$2=//p"; }
-# Waits until a process has exited (after SIGINT), at most 10 s.
+# Sends SIGINT (or the signal given) and waits until the process has exited, at most 10 s.
 stop() {
-  kill -INT "$1"
+  kill "-${2:-INT}" "$1"
   for _ in $(seq 100); do kill -0 "$1" 2>/dev/null || return 0; sleep 0.1; done
-  echo "process $1 did not end on SIGINT" >&2
+  echo "process $1 did not end on SIG${2:-INT}" >&2
   return 1
 }
 finish() {

@@ -127,6 +127,13 @@ class FirmwareLoop {
   const Filter& filter() const { return filter_; }
   const InputDecoder& decoder() const { return decoder_; }
   std::int64_t staleAfter(int message) const { return stale_after_ns_[message]; }
+  // The E2E receiver's view of input message i at time `now`: NOT_AVAILABLE before its first
+  // frame, NO_NEW_DATA while it is stale, otherwise the status of its last frame.
+  can::E2eStatus e2eStatus(int message, std::int64_t now) const {
+    const can::E2eStatus last = decoder_.lastE2eStatus(message);
+    if (last == can::E2eStatus::kNotAvailable) return last;
+    return fresh(message, now) ? last : can::E2eStatus::kNoNewData;
+  }
 
  private:
   template <typename F>

@@ -50,6 +50,8 @@ class InputDecoder {
   std::int64_t lastAccepted(int i) const { return last_accepted_ns_[i]; }
   std::uint32_t acceptedCount(int i) const { return accepted_count_[i]; }
   const InputProtocol& protocol() const { return protocol_; }
+  // The E2E receiver status of message i's last protected frame (NOT_AVAILABLE before one).
+  can::E2eStatus lastE2eStatus(int i) const { return last_e2e_[i]; }
 
  private:
   FrameVerdict classify(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
@@ -68,6 +70,7 @@ class InputDecoder {
     if (f.len != m.dlc) return reject(v, RejectReason::kLength);
     if (m.protection == can::Protection::kE2eP11) {
       const auto e2e = receivers_[v.message].check(m.data_id, f.data, f.len, m.dlc);
+      last_e2e_[v.message] = e2e.status;
       switch (e2e.status) {
         case can::E2eStatus::kOk:
           break;
@@ -112,6 +115,9 @@ class InputDecoder {
   LatchedSample latch_[kQuantityCount];
   std::int64_t last_accepted_ns_[kMaxInputMessages] = {};
   std::uint32_t accepted_count_[kMaxInputMessages] = {};
+  can::E2eStatus last_e2e_[kMaxInputMessages] = {
+      can::E2eStatus::kNotAvailable, can::E2eStatus::kNotAvailable, can::E2eStatus::kNotAvailable,
+      can::E2eStatus::kNotAvailable};
 };
 
 }  // namespace vse::app

@@ -96,10 +96,6 @@ class E2eReceiver {
     return {E2eStatus::kWrongSequence, 0};
   }
 
-  constexpr E2eStatus status() const {
-    return synchronised_ ? E2eStatus::kNoNewData : E2eStatus::kNotAvailable;
-  }
-
  private:
   std::uint8_t max_delta_;
   std::uint8_t last_ = 0;
