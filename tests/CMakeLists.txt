@@ -18,7 +18,8 @@ add_executable(vse_unit_tests
   parsers_test.cpp
   presets_test.cpp
   simulation_test.cpp
-  metrics_test.cpp)
+  metrics_test.cpp
+  structured_test.cpp)
 target_include_directories(vse_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
 target_link_libraries(vse_unit_tests PRIVATE vse_estimator vse_tools_common GTest::gtest_main vse_warnings)
 target_compile_definitions(vse_unit_tests PRIVATE VSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

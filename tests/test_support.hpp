@@ -24,6 +24,9 @@ class LinearModel {
  public:
   static constexpr int kStates = 5, kMeasurements = 3, kInputs = 2;
   static constexpr double kStateScale[kStates] = {1.0, 1.0, 1.0, 1.0, 1.0};
+  // No structure to exploit: every row of F and H is dense.
+  static constexpr int kRandomWalkStart = kStates;
+  static constexpr int kUnitMeasurement[kMeasurements] = {-1, -1, -1};
   using Scalar = T;
   using State = Eigen::Matrix<T, 5, 1>;
   using StateMatrix = Eigen::Matrix<T, 5, 5>;

@@ -16,3 +16,9 @@ target_link_libraries(vse-sim PRIVATE vse_tools_common vse_warnings)
 
 add_executable(vse-eval vse-eval/main.cpp)
 target_link_libraries(vse-eval PRIVATE vse_tools_common vse_warnings)
+
+# Benchmarks (Google Benchmark from Debian's libbenchmark-dev).
+find_package(benchmark REQUIRED)
+add_executable(vse-bench vse-bench/main.cpp vse-bench/runners.cpp)
+target_link_libraries(vse-bench PRIVATE vse_tools_common vse_app vse_hal_memory benchmark::benchmark
+                                        vse_warnings)

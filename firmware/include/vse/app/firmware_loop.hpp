@@ -260,14 +260,13 @@ class FirmwareLoop {
     e.sd_fxf = static_cast<double>(filter_.standardDeviation(3));
     e.sd_fxr = static_cast<double>(filter_.standardDeviation(4));
     // beta = atan2(Vy, Vx): first-order propagation of the (Vx, Vy) block of P.
-    const auto P = filter_.covariance();
     const double d = e.vx * e.vx + e.vy * e.vy;
     if (d > 0.0) {
       const double jx = -e.vy / d;
       const double jy = e.vx / d;
-      const double var = jx * jx * static_cast<double>(P(0, 0)) +
-                         2.0 * jx * jy * static_cast<double>(P(0, 1)) +
-                         jy * jy * static_cast<double>(P(1, 1));
+      const double var = jx * jx * static_cast<double>(filter_.covariance(0, 0)) +
+                         2.0 * jx * jy * static_cast<double>(filter_.covariance(0, 1)) +
+                         jy * jy * static_cast<double>(filter_.covariance(1, 1));
       e.sd_sideslip = std::sqrt(var > 0.0 ? var : 0.0);
     } else {
       e.sd_sideslip = std::numeric_limits<double>::infinity();

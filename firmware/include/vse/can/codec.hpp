@@ -1,11 +1,13 @@
 // The generic, heap-free signal codec: packs and unpacks any signal a SignalDef describes
 // (Intel or Motorola, signed or unsigned, 1..64 bits, factor/offset) in a classic 8-byte frame.
-// Raw bits are moved with one 64-bit load and shift, not bit by bit.
+// Raw bits are moved with one 64-bit load, shift and store, not bit by bit.
 #pragma once
 
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "vse/can/signal.hpp"
@@ -16,28 +18,32 @@ inline constexpr std::size_t kClassicPayload = 8;
 
 namespace detail {
 
+inline constexpr std::uint64_t byteswap64(std::uint64_t v) {
+#if defined(__GNUC__)
+  return __builtin_bswap64(v);
+#else
+  std::uint64_t r = 0;
+  for (int i = 0; i < 8; ++i, v >>= 8) r = (r << 8) | (v & 0xFFu);
+  return r;
+#endif
+}
+
 inline constexpr std::uint64_t mask(std::uint8_t length) {
   return length >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << length) - 1u;
 }
 
-inline constexpr std::uint64_t loadLittle(const std::uint8_t* d) {
-  std::uint64_t v = 0;
-  for (int i = 7; i >= 0; --i) v = (v << 8) | d[i];
+// The payload as one 64-bit word, in little-endian (Intel) or big-endian (Motorola) byte order:
+// one load (and a byte swap for the other order) on any host, instead of a loop over bytes.
+inline std::uint64_t loadWord(const std::uint8_t* d, bool little) {
+  std::uint64_t v;
+  std::memcpy(&v, d, 8);
+  if ((std::endian::native == std::endian::little) != little) v = byteswap64(v);
   return v;
 }
 
-inline constexpr std::uint64_t loadBig(const std::uint8_t* d) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | d[i];
-  return v;
-}
-
-inline constexpr void storeLittle(std::uint8_t* d, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i, v >>= 8) d[i] = static_cast<std::uint8_t>(v & 0xFFu);
-}
-
-inline constexpr void storeBig(std::uint8_t* d, std::uint64_t v) {
-  for (int i = 7; i >= 0; --i, v >>= 8) d[i] = static_cast<std::uint8_t>(v & 0xFFu);
+inline void storeWord(std::uint8_t* d, std::uint64_t v, bool little) {
+  if ((std::endian::native == std::endian::little) != little) v = byteswap64(v);
+  std::memcpy(d, &v, 8);
 }
 
 // Position of the signal's LSB counted from the LSB of the 64-bit word the order loads.
@@ -52,20 +58,16 @@ inline constexpr unsigned lsbShift(const SignalDef& s) {
 }  // namespace detail
 
 // Raw bits of a signal (unsigned, not sign-extended).
-inline constexpr std::uint64_t extractRaw(const std::uint8_t* data, const SignalDef& s) {
-  const std::uint64_t word =
-      s.order == ByteOrder::kIntel ? detail::loadLittle(data) : detail::loadBig(data);
+inline std::uint64_t extractRaw(const std::uint8_t* data, const SignalDef& s) {
+  const std::uint64_t word = detail::loadWord(data, s.order == ByteOrder::kIntel);
   return (word >> detail::lsbShift(s)) & detail::mask(s.length);
 }
 
-inline constexpr void insertRaw(std::uint8_t* data, const SignalDef& s, std::uint64_t raw) {
+inline void insertRaw(std::uint8_t* data, const SignalDef& s, std::uint64_t raw) {
+  const bool little = s.order == ByteOrder::kIntel;
   const unsigned shift = detail::lsbShift(s);
   const std::uint64_t m = detail::mask(s.length) << shift;
-  if (s.order == ByteOrder::kIntel) {
-    detail::storeLittle(data, (detail::loadLittle(data) & ~m) | ((raw << shift) & m));
-  } else {
-    detail::storeBig(data, (detail::loadBig(data) & ~m) | ((raw << shift) & m));
-  }
+  detail::storeWord(data, (detail::loadWord(data, little) & ~m) | ((raw << shift) & m), little);
 }
 
 // The raw value as an integer, sign-extended for signed signals.

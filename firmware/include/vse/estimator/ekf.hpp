@@ -2,10 +2,12 @@
 //   Ekf<double, SingleTrackModel, FixedNoise>          fixed Q/R baseline
 //   Ekf<double, SingleTrackModel, CovarianceMatching>  technique I  (CM-RAEKF)
 //   Ekf<double, SingleTrackModel, MaximumLikelihood>   technique II (MLP-RAEKF)
-// The covariance update is the Joseph form, P is symmetrised after predict and update.
+// The covariance update is the Joseph form; predict and update compute one triangle of P and
+// mirror it (vse/estimator/structured.hpp), so P stays exactly symmetric.
 #pragma once
 
 #include "vse/estimator/filter_core.hpp"
+#include "vse/estimator/structured.hpp"
 
 namespace vse::estimator {
 
@@ -36,14 +38,13 @@ class Ekf : public FilterCore<T, ModelT, AdaptT> {
   const Status& step(const Input& u, const Measurement& y) {
     const auto ctx = this->beginStep(u);
 
-    // Predict, eq 21-22. F at the previous estimate.
+    // Predict, eq 21-22. F at the previous estimate; its random-walk rows are unit rows.
     const StateVector x_si = this->toSI(this->x_);
     StateMatrix F = this->model_.transitionJacobian(ctx, x_si, this->dt_);
     this->scaleTransitionJacobian(F);
     const StateVector x_pred_si = this->model_.transition(ctx, x_si, this->dt_);
     this->x_ = this->fromSI(x_pred_si);
-    this->P_ = F * this->P_ * F.transpose() + this->Q_;
-    symmetrize(this->P_);
+    propagateCovariance<Model::kRandomWalkStart>(F, this->P_, this->Q_);
 
     // Update, eq 23-25, with the rows that are available and pass the gate.
     const std::uint8_t available = this->availableMask(y);
@@ -51,22 +52,21 @@ class Ekf : public FilterCore<T, ModelT, AdaptT> {
       MeasurementJacobian H = this->model_.measurementJacobian(ctx, x_pred_si);
       this->scaleMeasurementJacobian(H);
       const MeasurementVector e = y.value - this->model_.measure(ctx, x_pred_si);
-      const MeasurementMatrix S = H * this->P_ * H.transpose() + this->R_;
+      Eigen::Matrix<T, M, N> HP;
+      multiplyHP(H, Model::kUnitMeasurement, this->P_, HP);
+      MeasurementMatrix S;
+      innovationCovariance(HP, H, Model::kUnitMeasurement, this->R_, S);
       const GateResult g = this->gate(e, S, available);
       if (g.mask != 0) {
         for (int i = 0; i < M; ++i) {
-          if (((g.mask >> i) & 1u) == 0) H.row(i).setZero();
+          if (((g.mask >> i) & 1u) == 0) HP.row(i).setZero();
         }
         // K' = S^-1 H P (eq 23, P symmetric), by the Cholesky factor of S.
-        Eigen::Matrix<T, M, N> Kt = H * this->P_;
+        Eigen::Matrix<T, M, N> Kt = HP;
         choleskySolve(g.L, Kt);
         const GainMatrix K = Kt.transpose();
-        this->x_ += K * g.e;  // eq 24
-        // Joseph form of eq 25: (I - K H) P (I - K H)' + K R K'.
-        StateMatrix IKH = -K * H;
-        IKH.diagonal().array() += T(1);
-        this->P_ = IKH * this->P_ * IKH.transpose() + K * this->R_ * K.transpose();
-        symmetrize(this->P_);
+        this->x_ += K * g.e;                 // eq 24
+        josephUpdate(this->P_, K, HP, g.S);  // eq 25
         if constexpr (Core::Adaptation::kKind != AdaptationKind::kFixed) {
           this->adapt({g.e, g.S, K, MeasurementMatrix::Identity(), g.mask});
         }

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -87,6 +88,8 @@ class FilterCore {
 
   StateVector state() const { return toSI(x_); }
   StateMatrix covariance() const { return toSI(P_); }
+  // One entry of the covariance, SI.
+  T covariance(int i, int j) const { return P_(i, j) * (scale(i) * scale(j)); }
   StateMatrix processNoise() const { return toSI(Q_); }
   const MeasurementMatrix& measurementNoise() const { return R_; }
   const Status& status() const { return status_; }
@@ -109,6 +112,14 @@ class FilterCore {
 
  protected:
   static constexpr T scale(int i) { return T(Model::kStateScale[i]); }
+  // kScaleRatio[i][j] = scale(j) / scale(i): F in scaled coordinates is D^-1 F D.
+  static constexpr auto kScaleRatio = [] {
+    std::array<std::array<T, N>, N> r{};
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < N; ++j) r[i][j] = T(Model::kStateScale[j] / Model::kStateScale[i]);
+    }
+    return r;
+  }();
 
   StateMatrix toSI(const StateMatrix& A) const {
     StateMatrix out;
@@ -131,13 +142,16 @@ class FilterCore {
   }
 
   // Jacobians of the model (SI) in scaled coordinates: F_z = S^-1 F S, H_z = H S.
+  // The ratios are compile-time constants: the compiler drops the multiplications by 1.
   void scaleTransitionJacobian(StateMatrix& F) const {
-    for (int i = 0; i < N; ++i) {
-      for (int j = 0; j < N; ++j) F(i, j) *= scale(j) / scale(i);
+    VSE_UNROLL for (int i = 0; i < N; ++i) {
+      VSE_UNROLL for (int j = 0; j < N; ++j) F(i, j) *= kScaleRatio[i][j];
     }
   }
   void scaleMeasurementJacobian(MeasurementJacobian& H) const {
-    for (int j = 0; j < N; ++j) H.col(j) *= scale(j);
+    VSE_UNROLL for (int j = 0; j < N; ++j) {
+      VSE_UNROLL for (int i = 0; i < M; ++i) H(i, j) *= scale(j);
+    }
   }
 
   void restart(const StateVector& x0) {
@@ -250,14 +264,15 @@ class FilterCore {
     return g;
   }
 
-  // Post-step checks: symmetry, P ceilings, positive definiteness (verified by Cholesky every
-  // step; rounding, mostly in float during long predict-only stretches where Vx and the forces
-  // become almost perfectly correlated, can lose it), finiteness. A P that fails gets a relative
-  // diagonal jitter (kCovarianceRepaired); a non-finite or unrepairable one resets the filter.
+  // Post-step checks (P is symmetric already: the EKF computes one triangle, the UKF
+  // symmetrises after predict and update): P ceilings, positive definiteness (verified by Cholesky
+  // every step; rounding, mostly in float during long predict-only stretches where Vx and the
+  // forces become almost perfectly correlated, can lose it), finiteness. A P that fails gets a
+  // relative diagonal jitter (kCovarianceRepaired); a non-finite or unrepairable one resets the
+  // filter.
   void finishStep(const Measurement& y) {
-    symmetrize(P_);
     if (clampDiagonal<T, N>(P_, nullptr, p_ceiling_)) status_.faults |= kCovarianceClamped;
-    if (!x_.allFinite() || !P_.allFinite() || !ensurePositiveDefinite()) resetAfterFault(y);
+    if (!allFinite() || !ensurePositiveDefinite()) resetAfterFault(y);
     if (status_.fused == 0) status_.faults |= kPredictOnly;
     ++status_.steps_since_reset;
   }
@@ -276,8 +291,19 @@ class FilterCore {
   }
 
   // Resets after a non-finite state or an unrepairable P. kStateNonFinite says which of the two.
+  // x and P (one triangle) finite: v * 0 is 0 for a finite v and NaN otherwise, so one test of
+  // the sum replaces 20 (a sum of the values themselves could overflow).
+  bool allFinite() const {
+    T s = T(0);
+    VSE_UNROLL for (int j = 0; j < N; ++j) {
+      s += x_(j) * T(0);
+      VSE_UNROLL for (int i = 0; i <= j; ++i) s += P_(i, j) * T(0);
+    }
+    return s == T(0);
+  }
+
   void resetAfterFault(const Measurement& y) {
-    const bool non_finite = !x_.allFinite() || !P_.allFinite();
+    const bool non_finite = !allFinite();
     StateVector x0 = x0_;
     if ((status_.available & 1u) != 0) x0(0) = y.value(0) / scale(0);
     restart(x0);

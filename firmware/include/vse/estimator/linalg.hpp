@@ -5,6 +5,16 @@
 #include <Eigen/Core>
 #include <cmath>
 
+// Full unrolling of the small fixed-size loops below (the compilers' -O2 heuristics leave
+// nested ones rolled; unrolled, the index arithmetic folds away).
+#if defined(__clang__)
+#define VSE_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define VSE_UNROLL _Pragma("GCC unroll 16")
+#else
+#define VSE_UNROLL
+#endif
+
 namespace vse::estimator {
 
 template <typename Derived>
@@ -16,8 +26,8 @@ bool allFinite(const Eigen::MatrixBase<Derived>& m) {
 // without it the asymmetric part grows about 1.3x a step and P reaches NaN).
 template <typename T, int N>
 void symmetrize(Eigen::Matrix<T, N, N>& A) {
-  for (int i = 0; i < N; ++i) {
-    for (int j = i + 1; j < N; ++j) {
+  VSE_UNROLL for (int i = 0; i < N; ++i) {
+    VSE_UNROLL for (int j = i + 1; j < N; ++j) {
       const T v = T(0.5) * (A(i, j) + A(j, i));
       A(i, j) = v;
       A(j, i) = v;
@@ -31,16 +41,16 @@ template <typename T, int N>
 bool cholesky(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
   using std::sqrt;
   L.setZero();
-  for (int j = 0; j < N; ++j) {
+  VSE_UNROLL for (int j = 0; j < N; ++j) {
     T d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    VSE_UNROLL for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > T(0)) || !std::isfinite(d)) return false;
     const T ljj = sqrt(d);
     L(j, j) = ljj;
     const T inv = T(1) / ljj;
-    for (int i = j + 1; i < N; ++i) {
+    VSE_UNROLL for (int i = j + 1; i < N; ++i) {
       T s = A(i, j);
-      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      VSE_UNROLL for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
       L(i, j) = s * inv;
     }
   }
@@ -50,11 +60,13 @@ bool cholesky(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
 // Solves L Y = B in place (forward substitution).
 template <typename T, int N, int K>
 void forwardSubstitute(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& B) {
-  for (int c = 0; c < K; ++c) {
-    for (int i = 0; i < N; ++i) {
+  T inv[N];
+  VSE_UNROLL for (int i = 0; i < N; ++i) inv[i] = T(1) / L(i, i);
+  VSE_UNROLL for (int c = 0; c < K; ++c) {
+    VSE_UNROLL for (int i = 0; i < N; ++i) {
       T s = B(i, c);
-      for (int k = 0; k < i; ++k) s -= L(i, k) * B(k, c);
-      B(i, c) = s / L(i, i);
+      VSE_UNROLL for (int k = 0; k < i; ++k) s -= L(i, k) * B(k, c);
+      B(i, c) = s * inv[i];
     }
   }
 }
@@ -62,11 +74,13 @@ void forwardSubstitute(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& 
 // Solves L' X = Y in place (back substitution).
 template <typename T, int N, int K>
 void backSubstitute(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& B) {
-  for (int c = 0; c < K; ++c) {
-    for (int i = N - 1; i >= 0; --i) {
+  T inv[N];
+  VSE_UNROLL for (int i = 0; i < N; ++i) inv[i] = T(1) / L(i, i);
+  VSE_UNROLL for (int c = 0; c < K; ++c) {
+    VSE_UNROLL for (int i = N - 1; i >= 0; --i) {
       T s = B(i, c);
-      for (int k = i + 1; k < N; ++k) s -= L(k, i) * B(k, c);
-      B(i, c) = s / L(i, i);
+      VSE_UNROLL for (int k = i + 1; k < N; ++k) s -= L(k, i) * B(k, c);
+      B(i, c) = s * inv[i];
     }
   }
 }
@@ -86,7 +100,7 @@ template <typename T, int N>
 bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling) {
   using std::sqrt;
   bool changed = false;
-  for (int i = 0; i < N; ++i) {
+  VSE_UNROLL for (int i = 0; i < N; ++i) {
     if (ceiling != nullptr && A(i, i) > ceiling[i]) {
       const T s = sqrt(ceiling[i] / A(i, i));
       A.row(i) *= s;
@@ -110,14 +124,14 @@ template <typename T, int N>
 bool isPositiveDefinite(const Eigen::Matrix<T, N, N>& A, T relative_margin = T(0)) {
   using std::sqrt;
   Eigen::Matrix<T, N, N> L = Eigen::Matrix<T, N, N>::Zero();
-  for (int j = 0; j < N; ++j) {
+  VSE_UNROLL for (int j = 0; j < N; ++j) {
     T d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    VSE_UNROLL for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > relative_margin * A(j, j)) || !(d > T(0)) || !std::isfinite(d)) return false;
     L(j, j) = sqrt(d);
-    for (int i = j + 1; i < N; ++i) {
+    VSE_UNROLL for (int i = j + 1; i < N; ++i) {
       T s = A(i, j);
-      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      VSE_UNROLL for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
       L(i, j) = s / L(j, j);
     }
   }

@@ -46,6 +46,11 @@ class SingleTrackModel {
   static constexpr int kMeasurements = 3;
   static constexpr int kInputs = 2;
   enum StateIndex { kVx = 0, kVy = 1, kYawRate = 2, kFxf = 3, kFxr = 4 };
+  // Structure the filters exploit (tests/model_jacobian_test.cpp checks it): the states from
+  // kRandomWalkStart on are random walks, so those rows of F are unit rows; measurement i reads
+  // state kUnitMeasurement[i] alone (a unit row of H), or is a dense row (-1).
+  static constexpr int kRandomWalkStart = kFxf;
+  static constexpr int kUnitMeasurement[3] = {kVx, kYawRate, -1};
   enum MeasurementIndex { kMeasVx = 0, kMeasYawRate = 1, kMeasAy = 2 };
   enum InputIndex { kSteer = 0, kAx = 1 };
 
@@ -93,7 +98,6 @@ class SingleTrackModel {
   Context context(const Input& u, const T& vx, LateralMode previous) const {
     using std::cos;
     using std::sin;
-    using std::tan;
     Context c{};
     T delta = u(kSteer);
     c.steering_clamped = false;
@@ -107,7 +111,7 @@ class SingleTrackModel {
     c.delta = delta;
     c.sin_delta = sin(delta);
     c.cos_delta = cos(delta);
-    c.tan_delta = tan(delta);
+    c.tan_delta = c.sin_delta / c.cos_delta;  // |delta| <= max_steering_angle < pi/2
     const AxleLoads<T> fz = axleLoads<T>(vehicle_, u(kAx));
     c.cf = axleCorneringStiffness<T>(vehicle_, fz.front, true);
     c.cr = axleCorneringStiffness<T>(vehicle_, fz.rear, false);
