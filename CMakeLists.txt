@@ -13,10 +13,11 @@ set(VSE_SANITIZERS "" CACHE STRING "Comma-separated -fsanitize= list for the who
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Warnings as errors for all project code (Eigen comes in as a system include).
+option(VSE_WERROR "Treat warnings as errors" ON)
 add_library(vse_warnings INTERFACE)
 target_compile_options(vse_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Werror -Wshadow -Wnon-virtual-dtor -Wold-style-cast
-  -Wdouble-promotion -Wcast-align -Wimplicit-fallthrough)
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
+  -Wdouble-promotion -Wcast-align -Wimplicit-fallthrough $<$<BOOL:${VSE_WERROR}>:-Werror>)
 
 if(VSE_SANITIZERS)
   add_compile_options(-fsanitize=${VSE_SANITIZERS} -fno-omit-frame-pointer -fno-sanitize-recover=all)
