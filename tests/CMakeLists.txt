@@ -36,7 +36,7 @@ gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
 foreach(variant IN ITEMS double float)
   add_test(NAME golden_output_${variant}
     COMMAND ${CMAKE_COMMAND}
-      -DESTIMATE=$<TARGET_FILE:vse-estimate>
+      -DPROGRAM=$<TARGET_FILE:vse-estimate> -DINPUT_OPTION=--input
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
       -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.golden_${variant}.csv
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/example_sine.out_${variant}.csv
@@ -85,12 +85,12 @@ gtest_discover_tests(vse_firmware_tests DISCOVERY_TIMEOUT 60)
 foreach(mode IN ITEMS imu period)
   add_test(NAME golden_firmware_${mode}
     COMMAND ${CMAKE_COMMAND}
-      -DFIRMWARE=$<TARGET_FILE:vse-firmware>
+      -DPROGRAM=$<TARGET_FILE:vse-firmware> -DINPUT_OPTION=--replay
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump
       -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.firmware_${mode}.golden.candump
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/dlc_8s.firmware_${mode}.candump
       -DARGS=--step-on\ ${mode}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_firmware_golden.cmake)
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_golden.cmake)
 endforeach()
 
 # The command-line contract of vse-firmware.

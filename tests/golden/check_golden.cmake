@@ -1,13 +1,14 @@
-# Golden-output regression test: runs vse-estimate on the committed example log and requires
-# its output to be byte-identical to the committed reference. A deliberate numerical change
-# regenerates the reference (see tests/data/README.md) in the same commit.
-#   cmake -DESTIMATE=<vse-estimate> -DINPUT=<csv> -DREFERENCE=<csv> -DOUTPUT=<csv> [-DARGS=...]
+# Golden-output regression test: runs a program on a committed input and requires its output to
+# be byte-identical to the committed reference. A deliberate numerical change regenerates the
+# reference (see tests/data/README.md) in the same commit.
+#   cmake -DPROGRAM=<exe> -DINPUT_OPTION=<--input|--replay> -DINPUT=<file> -DREFERENCE=<file>
+#         -DOUTPUT=<file> [-DARGS=...] -P check_golden.cmake
 separate_arguments(extra UNIX_COMMAND "${ARGS}")
 execute_process(
-  COMMAND ${ESTIMATE} ${extra} --quiet --input ${INPUT} --output ${OUTPUT}
+  COMMAND ${PROGRAM} ${extra} --quiet ${INPUT_OPTION} ${INPUT} --output ${OUTPUT}
   RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "vse-estimate failed with ${rc}")
+  message(FATAL_ERROR "${PROGRAM} failed with ${rc}")
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUTPUT} ${REFERENCE} RESULT_VARIABLE diff)
 if(NOT diff EQUAL 0)

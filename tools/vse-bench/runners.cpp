@@ -4,28 +4,22 @@ namespace vse::bench {
 
 std::vector<BenchmarkDef> allBenchmarks() {
   std::vector<BenchmarkDef> out;
-  auto add_techniques = [&]<typename T>(const char* scalar) {
+  // Runner<Filter> for the six techniques in one scalar type, named prefix/technique/scalar.
+  auto per_technique = [&]<template <typename> class Runner, typename T>(const char* prefix,
+                                                                         const char* scalar) {
     for (const estimator::Technique t : estimator::kAllTechniques) {
       estimator::withTechnique<T>(t, [&]<typename Filter>() {
-        out.push_back(
-            makeBenchmark<StepRunner<Filter>>("step/" + std::string(t.name()) + "/" + scalar));
+        out.push_back(makeBenchmark<Runner<Filter>>(std::string(prefix) + "/" +
+                                                    std::string(t.name()) + "/" + scalar));
       });
     }
   };
-  add_techniques.template operator()<double>("double");
-  add_techniques.template operator()<float>("float");
+  per_technique.template operator()<StepRunner, double>("step", "double");
+  per_technique.template operator()<StepRunner, float>("step", "float");
   out.push_back(makeBenchmark<ModelRunner<double>>("model/double"));
   out.push_back(makeBenchmark<ModelRunner<float>>("model/float"));
-  auto add_loops = [&]<typename T>(const char* scalar) {
-    for (const estimator::Technique t : estimator::kAllTechniques) {
-      estimator::withTechnique<T>(t, [&]<typename Filter>() {
-        out.push_back(
-            makeBenchmark<LoopRunner<Filter>>("loop/" + std::string(t.name()) + "/" + scalar));
-      });
-    }
-  };
-  add_loops.template operator()<double>("double");
-  add_loops.template operator()<float>("float");
+  per_technique.template operator()<LoopRunner, double>("loop", "double");
+  per_technique.template operator()<LoopRunner, float>("loop", "float");
   out.push_back(makeBenchmark<DynamicEkfRunner>("baseline/dynamic-EKF/double"));
   return out;
 }

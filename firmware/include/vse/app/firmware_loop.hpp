@@ -83,13 +83,13 @@ class FirmwareLoop {
   // Per-IMU-frame mode: processes the pending frames in order, stepping after each accepted
   // IMU frame. Returns the frames processed.
   std::size_t pump() {
+    // Every frame is latched at the time of the next step (a frame between two IMU frames
+    // belongs to the step the next IMU frame triggers).
     return drain([&](const hal::RxFrame& r) {
       const FrameVerdict v = decoder_.process(r.frame, virtual_now_ + trigger_cycle_ns_, counters_);
       if (v.accepted && v.triggers_step) {
         virtual_now_ += trigger_cycle_ns_;
         step(virtual_now_);
-      } else if (v.accepted) {
-        // Latched at the time of the next step, as a frame between two IMU frames would be.
       }
     });
   }
