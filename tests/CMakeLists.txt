@@ -129,3 +129,24 @@ if(VSE_VCAN_TESTS)
     set_tests_properties(vcan_${name} PROPERTIES LABELS vcan TIMEOUT 300)
   endforeach()
 endif()
+
+# vse-bench: its modes run, a timed loop that allocates reports an error (and the dynamic-size
+# baseline reports its allocations per iteration instead), and the count mode runs.
+set(bench $<TARGET_FILE:vse-bench>)
+add_test(NAME bench_step_runs_without_allocating
+  COMMAND ${bench} --benchmark_filter=^step/MLP-RAEKF/double$ --benchmark_min_time=0.01)
+set_tests_properties(bench_step_runs_without_allocating PROPERTIES
+  PASS_REGULAR_EXPRESSION "step/MLP-RAEKF/double" FAIL_REGULAR_EXPRESSION "ERROR|heap allocation")
+# Under AddressSanitizer vse-bench can count only operator new, not malloc (ASan owns malloc),
+# so the two tests that need malloc counted run in the other builds.
+if(NOT VSE_SANITIZERS)
+  add_test(NAME bench_allocation_check_fails_an_allocating_loop
+    COMMAND ${bench} --benchmark_filter=^selftest/allocates$ --benchmark_min_time=0.01)
+  set_tests_properties(bench_allocation_check_fails_an_allocating_loop PROPERTIES
+    ENVIRONMENT VSE_BENCH_SELFTEST=1 PASS_REGULAR_EXPRESSION "heap allocation in the timed region")
+  add_test(NAME bench_baseline_counts_its_allocations
+    COMMAND ${bench} --benchmark_filter=^baseline/ --benchmark_min_time=0.01)
+  set_tests_properties(bench_baseline_counts_its_allocations PROPERTIES
+    PASS_REGULAR_EXPRESSION "allocs_per_iteration=[1-9]")
+endif()
+add_test(NAME bench_count_mode COMMAND ${bench} --count loop/EKF/float 1000)

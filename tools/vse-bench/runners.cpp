@@ -1,5 +1,7 @@
 #include "runners.hpp"
 
+#include <cstdlib>
+
 namespace vse::bench {
 
 std::vector<BenchmarkDef> allBenchmarks() {
@@ -20,7 +22,12 @@ std::vector<BenchmarkDef> allBenchmarks() {
   out.push_back(makeBenchmark<ModelRunner<float>>("model/float"));
   per_technique.template operator()<LoopRunner, double>("loop", "double");
   per_technique.template operator()<LoopRunner, float>("loop", "float");
-  out.push_back(makeBenchmark<DynamicEkfRunner>("baseline/dynamic-EKF/double"));
+  out.push_back(
+      makeBenchmark<DynamicEkfRunner>("baseline/dynamic-EKF/double", Allocations::kCounted));
+  // vse-bench's own test of the allocation check (tests/CMakeLists.txt), not a measurement.
+  if (std::getenv("VSE_BENCH_SELFTEST") != nullptr) {
+    out.push_back(makeBenchmark<AllocatingRunner>("selftest/allocates"));
+  }
   return out;
 }
 

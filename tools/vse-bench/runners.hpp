@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <string>
@@ -105,6 +106,14 @@ struct LoopRunner {
   }
 };
 
+// A runner that allocates, for vse-bench's own test that the allocation check works.
+struct AllocatingRunner {
+  void run(std::size_t k) {
+    void* volatile p = std::malloc(16 + k % 8);
+    std::free(p);
+  }
+};
+
 // The dynamic-size baseline.
 struct DynamicEkfRunner {
   DynamicEkf filter{estimator::defaultConfig()};
@@ -123,7 +132,9 @@ struct DynamicEkfRunner {
   }
 };
 
-// Heap allocations so far in this process (vse-bench replaces operator new to count them).
+// Heap allocations so far in this process (vse-bench replaces operator new and, outside
+// AddressSanitizer builds, malloc, calloc and realloc to count them: Eigen allocates with
+// malloc).
 long allocationCount();
 
 // A benchmark's three ways to run: under Google Benchmark (an allocation in the timed loop
@@ -135,17 +146,27 @@ struct BenchmarkDef {
   std::function<void(std::size_t, std::vector<std::int64_t>&)> latency;
 };
 
+// Whether a benchmark may allocate in its timed loop: only the dynamic-size baseline does, and
+// it reports its allocations per iteration instead of failing.
+enum class Allocations : bool { kForbidden, kCounted };
+
 template <typename R>
-BenchmarkDef makeBenchmark(std::string name) {
+BenchmarkDef makeBenchmark(std::string name, Allocations allocations = Allocations::kForbidden) {
   BenchmarkDef d;
   d.name = std::move(name);
-  d.bench = [](benchmark::State& state) {
+  d.bench = [allocations](benchmark::State& state) {
     auto r = std::make_unique<R>();
     std::size_t k = 0;
     for (int i = 0; i < 1000; ++i) r->run(k++);  // warm up: caches, first-step branches
     const long before = allocationCount();
     for (auto _ : state) r->run(k++);
-    if (allocationCount() != before) state.SkipWithError("heap allocation in the timed region");
+    const long allocated = allocationCount() - before;
+    if (allocations == Allocations::kCounted) {
+      state.counters["allocs_per_iteration"] =
+          static_cast<double>(allocated) / static_cast<double>(state.iterations());
+    } else if (allocated != 0) {
+      state.SkipWithError("heap allocation in the timed region");
+    }
   };
   d.count = [](std::size_t n) {
     auto r = std::make_unique<R>();
