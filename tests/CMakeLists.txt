@@ -25,7 +25,7 @@ target_link_libraries(vse_unit_tests PRIVATE vse_estimator vse_tools_common GTes
 target_compile_definitions(vse_unit_tests PRIVATE VSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(vse_unit_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(vse_no_alloc_tests no_alloc_test.cpp)
+add_executable(vse_no_alloc_tests no_alloc_test.cpp ${PROJECT_SOURCE_DIR}/tools/common/allocation_counter.cpp)
 target_include_directories(vse_no_alloc_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
 target_link_libraries(vse_no_alloc_tests PRIVATE vse_estimator vse_app vse_hal_memory GTest::gtest_main)
 # The replaced operators pair new with malloc and delete with free by design.

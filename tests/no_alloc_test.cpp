@@ -1,97 +1,31 @@
 // Point 6: no heap allocation in 100,000 steps of each of the six techniques, in float and
-// double. Two independent checks: this program replaces the global operator new/delete (and,
-// outside AddressSanitizer builds, malloc/calloc/realloc) with counting versions, and it is
+// double. Two independent checks: this program counts every allocation
+// (tools/common/allocation_counter.hpp: operator new and, outside AddressSanitizer builds,
+// malloc/calloc/realloc), and it is
 // compiled with EIGEN_RUNTIME_NO_MALLOC so that any Eigen allocation while forbidden aborts.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
+#include "allocation_counter.hpp"
 #include "firmware_test_support.hpp"
 #include "vse/estimator/techniques.hpp"
 
 namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  ++g_allocations;
-  if (void* p =
-          std::aligned_alloc(static_cast<std::size_t>(a), (n + static_cast<std::size_t>(a) - 1) &
-                                                              ~(static_cast<std::size_t>(a) - 1)))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  return operator new(n, a);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-
-#if !defined(__SANITIZE_ADDRESS__)
-// glibc's own entry points, so that a direct malloc call is counted too.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t m) {
-  ++g_allocations;
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  ++g_allocations;
-  return __libc_realloc(p, n);
-}
-constexpr bool kCountsMalloc = true;
-#else
-constexpr bool kCountsMalloc = false;
-#endif
-
-namespace {
 
 using namespace vse::estimator;
+using vse::tools::kCountsMalloc;
+long allocations() {
+  return vse::tools::allocationCount();
+}
 
 template <typename Filter>
 long allocationsIn100kSteps() {
   using T = typename Filter::Scalar;
   static Filter filter{defaultConfig()};  // static storage, as on an ECU
   filter.reset();
-  const long before = g_allocations.load();
+  const long before = allocations();
   Eigen::internal::set_is_malloc_allowed(false);
   for (int k = 0; k < 100000; ++k) {
     // Exercise every path: full, partial and missing measurements, outliers, bad input.
@@ -106,7 +40,7 @@ long allocationsIn100kSteps() {
   }
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(filter.state().allFinite());
-  return g_allocations.load() - before;
+  return allocations() - before;
 }
 
 template <typename Filter>
@@ -134,7 +68,7 @@ long allocationsIn100kLoopIterations() {
   static vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, Filter> loop(
       bus, clock, vse::app::LoopConfig{}, defaultConfig(), {});
   static vse::test::SteadyTurn car;
-  const long before = g_allocations.load();
+  const long before = allocations();
   Eigen::internal::set_is_malloc_allowed(false);
   vse::hal::CanFrame sent;
   for (int k = 0; k < 100000; ++k) {
@@ -158,7 +92,7 @@ long allocationsIn100kLoopIterations() {
   EXPECT_EQ(loop.counters().steps, 100000u);
   EXPECT_GT(loop.counters().rejectedTotal(), 100u);
   EXPECT_TRUE(std::isfinite(loop.last().vx));
-  return g_allocations.load() - before;
+  return allocations() - before;
 }
 
 template <typename Filter>
@@ -172,14 +106,14 @@ TYPED_TEST(NoAllocationInLoop, HundredThousandIterations) {
 }
 
 TEST(NoAllocationHook, CountsWhatItShould) {
-  long before = g_allocations.load();
+  long before = allocations();
   int* volatile p = new int(3);  // volatile: the pair must not be elided
   delete p;
-  EXPECT_GE(g_allocations.load() - before, 1);
-  before = g_allocations.load();
+  EXPECT_GE(allocations() - before, 1);
+  before = allocations();
   void* volatile m = std::malloc(16);
   std::free(m);
-  EXPECT_EQ(g_allocations.load() - before, kCountsMalloc ? 1 : 0);
+  EXPECT_EQ(allocations() - before, kCountsMalloc ? 1 : 0);
 }
 
 }  // namespace

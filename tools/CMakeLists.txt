@@ -19,8 +19,8 @@ target_link_libraries(vse-eval PRIVATE vse_tools_common vse_warnings)
 
 # Benchmarks (Google Benchmark from Debian's libbenchmark-dev).
 find_package(benchmark REQUIRED)
-add_executable(vse-bench vse-bench/main.cpp vse-bench/runners.cpp)
+add_executable(vse-bench vse-bench/main.cpp vse-bench/runners.cpp common/allocation_counter.cpp)
 target_link_libraries(vse-bench PRIVATE vse_tools_common vse_app vse_hal_memory benchmark::benchmark
                                         vse_warnings)
 # The counting operator new pairs new with malloc and delete with free by design.
-set_source_files_properties(vse-bench/main.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+set_source_files_properties(common/allocation_counter.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)

@@ -5,65 +5,17 @@
 #include <sys/mman.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <new>
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "runners.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// Counting allocator: a benchmark that allocates in its timed region reports an error.
-void* operator new(std::size_t n) {
-#if defined(__SANITIZE_ADDRESS__)
-  ++g_allocations;  // otherwise the malloc below counts it
-#endif
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-
-#if !defined(__SANITIZE_ADDRESS__)
-// glibc's own entry points, so that a direct malloc call (Eigen's) is counted too.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  ++g_allocations;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t m) {
-  ++g_allocations;
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  ++g_allocations;
-  return __libc_realloc(p, n);
-}
-#endif
-
 long vse::bench::allocationCount() {
-  return g_allocations.load();
+  return vse::tools::allocationCount();
 }
 
 namespace {

@@ -132,9 +132,7 @@ struct DynamicEkfRunner {
   }
 };
 
-// Heap allocations so far in this process (vse-bench replaces operator new and, outside
-// AddressSanitizer builds, malloc, calloc and realloc to count them: Eigen allocates with
-// malloc).
+// Heap allocations so far in this process (tools/common/allocation_counter.hpp).
 long allocationCount();
 
 // A benchmark's three ways to run: under Google Benchmark (an allocation in the timed loop
