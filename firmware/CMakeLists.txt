@@ -35,9 +35,16 @@ add_dependencies(vse_protocol vse_protocol_header)
 add_library(vse_app INTERFACE)
 target_link_libraries(vse_app INTERFACE vse_estimator vse_protocol vse_hal)
 
+# Vehicle profiles: a car's own DBC and how its signals feed the estimator, read at start-up
+# (host and Linux ECU; it allocates, the loop it configures does not).
+add_library(vse_profile STATIC profile/src/dbc_file.cpp profile/src/vehicle_profile.cpp)
+target_include_directories(vse_profile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/profile/include)
+target_link_libraries(vse_profile PUBLIC vse_app vse_model PRIVATE vse_warnings)
+
 if(TARGET vse_hal_socketcan)
   add_executable(vse-firmware app/main.cpp)
-  target_link_libraries(vse-firmware PRIVATE vse_app vse_hal_socketcan vse_hal_replay
+  target_link_libraries(vse-firmware PRIVATE vse_app vse_profile vse_hal_socketcan vse_hal_replay
                                              vse_hal_posix vse_warnings)
   target_compile_options(vse-firmware PRIVATE -fno-rtti)
 endif()
+

@@ -74,10 +74,12 @@ add_test(NAME eval_regression_subset
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_eval_subset.cmake)
 
 # The bus firmware: codec, E2E, candump, and the loop on the in-memory bus and replay backend.
-add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp)
+add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp
+                                  sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp)
 target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
-target_link_libraries(vse_firmware_tests PRIVATE vse_app vse_hal_memory vse_hal_replay vse_tools_common
-                                                 GTest::gtest_main vse_warnings)
+target_compile_definitions(vse_firmware_tests PRIVATE VSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(vse_firmware_tests PRIVATE vse_app vse_profile vse_hal_memory vse_hal_replay
+                                                 vse_tools_common GTest::gtest_main vse_warnings)
 gtest_discover_tests(vse_firmware_tests DISCOVERY_TIMEOUT 60)
 
 # The firmware's golden output: the committed 8 s double lane change (vse-sim --maneuver dlc

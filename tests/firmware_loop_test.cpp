@@ -67,7 +67,7 @@ TEST_F(FirmwareLoopTest, SteadyTurnGivesEstimatesOnTheBus) {
   EXPECT_EQ(c.accepted, 900u);
   EXPECT_TRUE(c.balanced());
   EXPECT_EQ(c.steps, 300u);
-  EXPECT_EQ(c.sent, 1500u);
+  EXPECT_EQ(c.sent, 300u * vse::app::kOutputFrames);
   // Every output frame carries a valid E2E CRC and consecutive counters.
   vse::can::E2eReceiver rx;
   int checked = 0;

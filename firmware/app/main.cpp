@@ -18,15 +18,17 @@
 #include "vse/hal/replay_bus.hpp"
 #include "vse/hal/socketcan_bus.hpp"
 #include "vse/model/vehicle_file.hpp"
+#include "vse/profile/vehicle_profile.hpp"
 
 namespace {
 
 constexpr const char* kUsage = R"(usage: vse-firmware [options]
 
-Runs the estimator on a CAN bus: reads VSE_STEERING, VSE_IMU and VSE_SPEED, sends VSE_VELOCITY,
-VSE_YAW_FORCE, VSE_SIGMA, VSE_STATUS and VSE_DIAG (firmware/protocol/vse.dbc; README has the
-frame table). Ends cleanly on SIGINT/SIGTERM (or at the end of a replayed log) and prints its
-counters to standard error.
+Runs the estimator on a CAN bus: reads the steering angle, yaw rate, accelerations and speed
+(by default VSE_STEERING, VSE_IMU and VSE_SPEED of firmware/protocol/vse.dbc; with --profile, a
+car's own frames), sends VSE_VELOCITY, VSE_YAW_FORCE, VSE_SIGMA, VSE_STATUS, VSE_DIAG and
+VSE_OFFSETS (README has the frame table). Ends cleanly on SIGINT/SIGTERM (or at the end of a
+replayed log) and prints its counters and fusion statistics to standard error.
 
 Options:
   --interface IF       SocketCAN interface (default: vcan0)
@@ -38,7 +40,10 @@ Options:
   --step-on period|imu step once per period (default), or once per accepted IMU frame, on a
                        clock counted in IMU frames (a replay is then exactly reproducible)
   --technique NAME     EKF, CM-RAEKF, MLP-RAEKF, UKF, CM-RAUKF or MLP-RAUKF (default: MLP-RAEKF)
-  --vehicle FILE       vehicle description (key = value; default: the paper's car)
+  --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
+                       vehicle's parameters (docs/vehicle-profile.md; default: vse's own
+                       protocol on the paper's car, firmware/profiles/vse.profile)
+  --vehicle FILE       vehicle description (key = value), over the profile's
   --all-ids            receive every frame, not only the protocol's ids, so that foreign
                        frames are counted (by default the kernel filters them out)
   --rt [PRIORITY]      SCHED_FIFO at PRIORITY (default 80), mlockall, prefaulted stack
@@ -60,6 +65,7 @@ struct Options {
   vse::app::StepTrigger trigger = vse::app::StepTrigger::kPeriodic;
   vse::estimator::Technique technique{};
   std::string vehicle;
+  std::string profile;
   bool all_ids = false;
   int rt_priority = 0;
   bool quiet = false;
@@ -102,7 +108,7 @@ int parseArgs(int argc, char** argv, Options& o) {
       }
     } else if (a == "--interface" || a == "--replay" || a == "--replay-interface" ||
                a == "--output" || a == "--period" || a == "--step-on" || a == "--technique" ||
-               a == "--vehicle") {
+               a == "--vehicle" || a == "--profile") {
       if (!has_value) return fail(a + " needs a value (see --help)");
       const std::string v = next();
       if (a == "--interface") {
@@ -115,6 +121,8 @@ int parseArgs(int argc, char** argv, Options& o) {
         o.output = v;
       } else if (a == "--vehicle") {
         o.vehicle = v;
+      } else if (a == "--profile") {
+        o.profile = v;
       } else if (a == "--period") {
         char* end = nullptr;
         o.period_ms = std::strtod(v.c_str(), &end);
@@ -175,7 +183,9 @@ bool enterRealTime(int priority) {
   return true;
 }
 
-void printCounters(const vse::app::FrameCounters& c, const vse::hal::BusStatus& bus) {
+template <typename Loop>
+void printCounters(const Loop& loop, const vse::hal::BusStatus& bus) {
+  const vse::app::FrameCounters& c = loop.counters();
   std::fprintf(stderr, "received=%u accepted=%u rejected=%u", c.received, c.accepted,
                c.rejectedTotal());
   for (int r = 0; r < static_cast<int>(vse::app::RejectReason::kCount); ++r) {
@@ -187,18 +197,28 @@ void printCounters(const vse::app::FrameCounters& c, const vse::hal::BusStatus& 
                c.lost, c.stale_events, c.steps, c.missed_deadlines, c.skipped_cycles, c.sent,
                c.send_dropped, bus.rx_overflow, bus.bus_errors, bus.reopens,
                c.balanced() ? "yes" : "no");
+  const vse::app::FusionStatistics& f = loop.statistics();
+  const auto& e = loop.last();
+  std::fprintf(stderr,
+               "nis_mean=%.4g nis_dof_mean=%.4g gated_fraction=%.4g steps_with_measurements=%u "
+               "yaw_rate_offset_deg_s=%.4f lateral_accel_offset_m_s2=%.4f offset_state=%d "
+               "offset_samples=%u resets=%u\n",
+               f.meanNis(), f.meanNisDof(), f.gatedFraction(), f.steps_with_measurements,
+               e.yaw_rate_offset / vse::app::kDegToRad, e.lateral_accel_offset,
+               static_cast<int>(e.offset_state), e.offset_samples, e.reset_count);
 }
 
 template <typename Bus, typename Clock>
 void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfig& loop_config,
-             const vse::estimator::FilterConfig& filter_config) {
+             const vse::estimator::FilterConfig& filter_config,
+             const vse::app::InputProtocol& protocol) {
   vse::estimator::withTechnique<double>(o.technique, [&]<typename Filter>() {
     // Static: the loop and its filter are a few kB, sized at compile time, and live for the
     // whole run; nothing is allocated once it starts.
     static vse::app::FirmwareLoop<Bus, Clock, Filter> loop(bus, clock, loop_config, filter_config,
-                                                           o.technique);
+                                                           o.technique, protocol);
     loop.run([] { return g_stop != 0; });
-    if (!o.quiet) printCounters(loop.counters(), bus.status());
+    if (!o.quiet) printCounters(loop, bus.status());
   });
 }
 
@@ -209,13 +229,26 @@ int main(int argc, char** argv) {
   if (const int code = parseArgs(argc, argv, o); code >= 0) return code;
 
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
-  if (!o.vehicle.empty() && !loadVehicle(o.vehicle, filter_config.vehicle)) return 1;
   vse::app::LoopConfig loop_config;
+  vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
+  // Lives for the whole run: the protocol points into it.
+  static vse::profile::VehicleProfile profile;
+  if (!o.profile.empty()) {
+    std::string error;
+    if (!vse::profile::loadProfile(o.profile, profile, error)) {
+      std::fprintf(stderr, "vse-firmware: %s\n", error.c_str());
+      return 1;
+    }
+    protocol = profile.protocol;
+    filter_config.vehicle = profile.vehicle;
+    loop_config.offsets = profile.offsets;
+  }
+  if (!o.vehicle.empty() && !loadVehicle(o.vehicle, filter_config.vehicle)) return 1;
   loop_config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
   loop_config.trigger = o.trigger;
   // The filter's step is the loop period, or the IMU's cycle time when it steps per IMU frame.
   filter_config.dt = o.trigger == vse::app::StepTrigger::kImuFrame
-                         ? vse::protocol::kVseImu.cycle_ms * 1e-3
+                         ? protocol.triggerCycleMs() * 1e-3
                          : o.period_ms * 1e-3;
 
   struct sigaction sa {};
@@ -237,14 +270,13 @@ int main(int argc, char** argv) {
     std::FILE* out = o.output == "-" ? stdout : std::fopen(o.output.c_str(), "w");
     if (out == nullptr) return fail(o.output + ": " + std::strerror(errno));
     bus.setOutput(out, o.interface);
-    runLoop(bus, clock, o, loop_config, filter_config);
+    runLoop(bus, clock, o, loop_config, filter_config, protocol);
     if (out != stdout) std::fclose(out);
     return 0;
   }
 
   vse::hal::SocketCanBus bus;
   std::uint32_t ids[vse::app::kMaxInputMessages];
-  const vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   for (int i = 0; i < protocol.message_count; ++i) ids[i] = protocol.messages[i].message->id;
   std::string error;
   if (!bus.open(o.interface,
@@ -256,6 +288,6 @@ int main(int argc, char** argv) {
   if (o.rt_priority > 0 && !enterRealTime(o.rt_priority)) return 1;
   vse::hal::PosixClock clock;
   clock.setInterruptFlag(&g_stop);
-  runLoop(bus, clock, o, loop_config, filter_config);
+  runLoop(bus, clock, o, loop_config, filter_config, protocol);
   return 0;
 }

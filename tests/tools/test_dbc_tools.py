@@ -12,7 +12,7 @@ import dbc2cpp  # noqa: E402
 import dbccodec  # noqa: E402
 
 VSE_DBC = os.path.join(ROOT, "firmware", "protocol", "vse.dbc")
-RAV4_DBC = os.path.join(ROOT, "tests", "data", "rav4", "toyota_new_mc_pt_generated.dbc")
+RAV4_DBC = os.path.join(ROOT, "firmware", "profiles", "toyota-rav4", "toyota_new_mc_pt_generated.dbc")
 
 
 def parse(path):
@@ -23,7 +23,7 @@ def parse(path):
 class VseDbc(unittest.TestCase):
     def test_messages_cycle_times_and_e2e_ids(self):
         msgs = {m.name: m for m in parse(VSE_DBC)}
-        self.assertEqual(len(msgs), 8)
+        self.assertEqual(len(msgs), 9)
         for m in msgs.values():
             self.assertEqual(m.cycle_ms, 10, m.name)
             self.assertIsNotNone(m.data_id, m.name)

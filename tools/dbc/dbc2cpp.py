@@ -108,6 +108,8 @@ def parse(text):
                          float(m.group(7)), float(m.group(8)), float(m.group(9)),
                          float(m.group(10)), m.group(11), mux)
             check_layout(current, sig)
+            if placeholder_range(sig):
+                sig.minimum = sig.maximum = 0.0
             current.signals.append(sig)
             continue
         current = None
@@ -132,6 +134,17 @@ def parse(text):
         if m and int(m.group(1)) in by_raw_id:
             by_raw_id[int(m.group(1))].comment = " ".join(m.group(2).split())
     return messages
+
+
+def placeholder_range(sig):
+    """A range no raw value reaches, starting at 0, on a scaled signal (opendbc's [0|65535] on
+    10-bit signals): a placeholder, not checked. vse/profile/dbc_file.hpp applies the same rule."""
+    if sig.minimum != 0.0 or (sig.factor == 1.0 and sig.offset == 0.0):
+        return False
+    top = (1 << (sig.length - 1)) - 1 if sig.signed else (1 << sig.length) - 1
+    bottom = -(1 << (sig.length - 1)) if sig.signed else 0
+    reachable = max(top * sig.factor, bottom * sig.factor) + sig.offset
+    return sig.maximum > reachable + 0.5 * abs(sig.factor)
 
 
 def check_layout(msg, sig):

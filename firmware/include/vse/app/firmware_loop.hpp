@@ -12,6 +12,8 @@
 //   is marked invalid (the filter keeps predicting, so it recovers when the input returns).
 // - A cycle that ends after the next deadline is a missed deadline; the loop resynchronises to
 //   the next deadline in the future instead of running a burst of catch-up steps.
+// - Yaw-rate and lateral-acceleration offsets are learned while stationary or driving straight
+//   and subtracted before the filter (vse/app/sensor_offsets.hpp).
 #pragma once
 
 #include <array>
@@ -22,6 +24,7 @@
 #include "vse/app/input_decoder.hpp"
 #include "vse/app/input_protocol.hpp"
 #include "vse/app/output_encoder.hpp"
+#include "vse/app/sensor_offsets.hpp"
 #include "vse/estimator/config.hpp"
 #include "vse/estimator/techniques.hpp"
 #include "vse/hal/can_bus.hpp"
@@ -42,6 +45,23 @@ struct LoopConfig {
   std::uint8_t e2e_max_delta = 3;          // counter jumps up to this are OK-some-lost
   std::int64_t poll_ns = 1'000'000;        // per-IMU-frame mode: wait when nothing is pending
   std::size_t max_frames_per_cycle = 256;  // bounds a cycle's work on a flooded bus
+  OffsetConfig offsets;
+};
+
+// How the fusion went over the run: the figures a drive's report quotes.
+struct FusionStatistics {
+  std::uint32_t steps_with_measurements = 0;  // at least one measurement available
+  std::uint32_t gated_steps = 0;              // of those, at least one rejected by the NIS gate
+  std::uint32_t nis_count = 0;                // steps with a NIS (some row fused)
+  double nis_sum = 0.0;
+  double nis_dof_sum = 0.0;
+
+  double meanNis() const { return nis_count > 0 ? nis_sum / nis_count : 0.0; }
+  double meanNisDof() const { return nis_count > 0 ? nis_dof_sum / nis_count : 0.0; }
+  double gatedFraction() const {
+    return steps_with_measurements > 0 ? static_cast<double>(gated_steps) / steps_with_measurements
+                                       : 0.0;
+  }
 };
 
 template <hal::CanBus Bus, hal::Clock Clock, typename Filter>
@@ -58,6 +78,8 @@ class FirmwareLoop {
         filter_config_(filter_config),
         filter_(filter_config),
         decoder_(protocol, config.e2e_max_delta),
+        offsets_(config.offsets, filter_config.vehicle.lf + filter_config.vehicle.lr,
+                 cycleNs(protocol, Quantity::kYawRate) * 1e-9),
         technique_(technique.code()) {
     for (int i = 0; i < protocol.message_count; ++i) {
       const can::MessageDef& m = *protocol.messages[i].message;
@@ -66,9 +88,9 @@ class FirmwareLoop {
       if (protocol.messages[i].triggers_step)
         trigger_cycle_ns_ = static_cast<std::int64_t>(cycle_ns);
     }
-    steering_ = find(Quantity::kSteeringWheelAngle);
-    imu_ = find(Quantity::kLongitudinalAccel);
-    speed_ = find(Quantity::kSpeed);
+    for (int q = 0; q < kQuantityCount; ++q) {
+      message_of_[q] = protocol.messageOf(static_cast<Quantity>(q));
+    }
   }
 
   // Periodic mode: one cycle at the clock's present time. Returns the frames processed.
@@ -123,6 +145,8 @@ class FirmwareLoop {
   }
 
   const FrameCounters& counters() const { return counters_; }
+  const FusionStatistics& statistics() const { return statistics_; }
+  const SensorOffsetEstimator& offsets() const { return offsets_; }
   const EstimateSnapshot& last() const { return last_; }
   const Filter& filter() const { return filter_; }
   const InputDecoder& decoder() const { return decoder_; }
@@ -148,23 +172,21 @@ class FirmwareLoop {
     return total;
   }
 
-  int find(Quantity q) const {
-    const InputProtocol& p = decoder_.protocol();
-    for (int i = 0; i < p.message_count; ++i) {
-      for (int s = 0; s < p.messages[i].signal_count; ++s) {
-        if (p.messages[i].signals[s].quantity == q) return i;
-      }
-    }
-    return -1;
+  static double cycleNs(const InputProtocol& p, Quantity q) {
+    const int i = p.messageOf(q);
+    const int ms = i >= 0 ? p.messages[i].message->cycle_ms : 0;
+    return (ms > 0 ? ms : 10) * 1e6;
   }
+
+  int messageOf(Quantity q) const { return message_of_[static_cast<int>(q)]; }
 
   bool fresh(int message, std::int64_t now) const {
     return message >= 0 && decoder_.acceptedCount(message) > 0 &&
            now - decoder_.lastAccepted(message) <= stale_after_ns_[message];
   }
 
-  bool isNew(Quantity q, int message, std::int64_t now) const {
-    return fresh(message, now) &&
+  bool isNew(Quantity q, std::int64_t now) const {
+    return fresh(messageOf(q), now) &&
            decoder_.sample(q).sequence != used_sequence_[static_cast<int>(q)];
   }
 
@@ -172,9 +194,9 @@ class FirmwareLoop {
     EstimateSnapshot& e = last_;
     e.technique = technique_;
     std::uint8_t validity = 0;
-    const bool steering_fresh = fresh(steering_, now);
-    const bool imu_fresh = fresh(imu_, now);
-    const bool speed_fresh = fresh(speed_, now);
+    const bool steering_fresh = fresh(messageOf(Quantity::kSteeringWheelAngle), now);
+    const bool imu_fresh = fresh(messageOf(Quantity::kLongitudinalAccel), now);
+    const bool speed_fresh = fresh(messageOf(Quantity::kSpeed), now);
     if (steering_fresh) validity |= kValidSteeringFresh;
     if (imu_fresh) validity |= kValidImuFresh;
     if (speed_fresh) validity |= kValidSpeedFresh;
@@ -197,14 +219,22 @@ class FirmwareLoop {
     if (!started_) start();
 
     using Input = typename Filter::Input;
-    const Input u(static_cast<T>(steer.value / filter_config_.vehicle.steering_ratio),
-                  static_cast<T>(ax.value));
-    typename Filter::Measurement y;
+    const double delta = steer.value / filter_config_.vehicle.steering_ratio;
+    const Input u(static_cast<T>(delta), static_cast<T>(ax.value));
     const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
-    const int row_message[3] = {speed_, imu_, imu_};
+    bool row_new[3];
+    for (int i = 0; i < 3; ++i) row_new[i] = isNew(rows[i], now);
+    const double speed = decoder_.sample(Quantity::kSpeed).value;
+    const double yaw_raw = decoder_.sample(Quantity::kYawRate).value;
+    const double ay_raw = decoder_.sample(Quantity::kLateralAccel).value;
+    offsets_.update(now, steering_fresh && speed_fresh, speed, delta, row_new[1], yaw_raw,
+                    row_new[2], ay_raw);
+    const double corrected[3] = {speed, yaw_raw - offsets_.yawRate(),
+                                 ay_raw - offsets_.lateralAccel()};
+    typename Filter::Measurement y;
     for (int i = 0; i < 3; ++i) {
-      if (isNew(rows[i], row_message[i], now)) {
-        y.value(i) = static_cast<T>(decoder_.sample(rows[i]).value);
+      if (row_new[i]) {
+        y.value(i) = static_cast<T>(corrected[i]);
         y.present = static_cast<std::uint8_t>(y.present | (1u << i));
         used_sequence_[static_cast<int>(rows[i])] = decoder_.sample(rows[i]).sequence;
       }
@@ -212,6 +242,7 @@ class FirmwareLoop {
     const auto& status = filter_.step(u, y);
     ++counters_.steps;
     if (status.fused != 0) last_fused_ns_ = now;
+    record(status);
 
     const bool inputs_held = !steering_fresh || !imu_fresh;
     const bool inputs_expired =
@@ -231,6 +262,19 @@ class FirmwareLoop {
     e.reset_count = status.reset_count;
     snapshotState();
     emit();
+  }
+
+  template <typename Status>
+  void record(const Status& status) {
+    FusionStatistics& s = statistics_;
+    if (status.available == 0) return;
+    ++s.steps_with_measurements;
+    if (status.rejected != 0) ++s.gated_steps;
+    if (status.nis_dof > 0) {
+      ++s.nis_count;
+      s.nis_sum += static_cast<double>(status.nis);
+      s.nis_dof_sum += status.nis_dof;
+    }
   }
 
   // The first step starts from the measured speed when there is one (not the configured x0).
@@ -259,6 +303,10 @@ class FirmwareLoop {
     e.sd_yaw_rate = static_cast<double>(filter_.standardDeviation(2));
     e.sd_fxf = static_cast<double>(filter_.standardDeviation(3));
     e.sd_fxr = static_cast<double>(filter_.standardDeviation(4));
+    e.yaw_rate_offset = offsets_.yawRate();
+    e.lateral_accel_offset = offsets_.lateralAccel();
+    e.offset_state = offsets_.state();
+    e.offset_samples = offsets_.samples();
     // beta = atan2(Vy, Vx): first-order propagation of the (Vx, Vy) block of P.
     const double d = e.vx * e.vx + e.vy * e.vy;
     if (d > 0.0) {
@@ -291,8 +339,10 @@ class FirmwareLoop {
   estimator::FilterConfig filter_config_;
   Filter filter_;
   InputDecoder decoder_;
+  SensorOffsetEstimator offsets_;
   OutputEncoder encoder_;
   FrameCounters counters_;
+  FusionStatistics statistics_;
   EstimateSnapshot last_;
   std::array<hal::RxFrame, 32> rx_{};
   std::int64_t stale_after_ns_[kMaxInputMessages] = {};
@@ -303,9 +353,7 @@ class FirmwareLoop {
   bool was_fresh_[3] = {};
   bool started_ = false;
   std::uint8_t technique_;
-  int steering_ = -1;
-  int imu_ = -1;
-  int speed_ = -1;
+  int message_of_[kQuantityCount] = {};
 };
 
 }  // namespace vse::app

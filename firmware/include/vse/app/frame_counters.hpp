@@ -7,7 +7,7 @@
 namespace vse::app {
 
 enum class RejectReason : std::uint8_t {
-  kCrc,         // E2E ERROR: CRC mismatch or counter value 15
+  kCrc,         // E2E ERROR (CRC mismatch or counter 15), or a vendor checksum mismatch
   kLength,      // DLC differs from the DBC's
   kRepeated,    // E2E REPEATED: same counter as the last accepted frame
   kSequence,    // E2E WRONG_SEQUENCE: counter jumped too far

@@ -7,6 +7,7 @@
 
 #include "vse/app/frame_counters.hpp"
 #include "vse/app/input_protocol.hpp"
+#include "vse/can/checksum.hpp"
 #include "vse/can/codec.hpp"
 #include "vse/can/e2e.hpp"
 #include "vse/hal/can_frame.hpp"
@@ -68,6 +69,10 @@ class InputDecoder {
     const MessageBinding& b = protocol_.messages[v.message];
     const can::MessageDef& m = *b.message;
     if (f.len != m.dlc) return reject(v, RejectReason::kLength);
+    if (m.protection == can::Protection::kToyotaChecksum &&
+        !can::toyotaChecksumOk(f.id, f.data, f.len)) {
+      return reject(v, RejectReason::kCrc);
+    }
     if (m.protection == can::Protection::kE2eP11) {
       const auto e2e = receivers_[v.message].check(m.data_id, f.data, f.len, m.dlc);
       last_e2e_[v.message] = e2e.status;
@@ -85,16 +90,21 @@ class InputDecoder {
           return reject(v, RejectReason::kCrc);
       }
     }
-    double values[4] = {};
+    // Sum each quantity's terms; latch nothing unless every signal of the frame decodes.
+    double sums[kQuantityCount] = {};
+    bool carries[kQuantityCount] = {};
     for (int s = 0; s < b.signal_count; ++s) {
       const can::Decoded d = can::decode(f.data, m.signal(b.signals[s].signal));
       if (d.status == can::DecodeStatus::kNotAvailable) return reject(v, RejectReason::kInvalid);
       if (d.status == can::DecodeStatus::kOutOfRange) return reject(v, RejectReason::kRange);
-      values[s] = d.value * b.signals[s].to_si;
+      const int q = static_cast<int>(b.signals[s].quantity);
+      sums[q] += d.value * b.signals[s].to_si;
+      carries[q] = true;
     }
-    for (int s = 0; s < b.signal_count; ++s) {
-      LatchedSample& l = latch_[static_cast<int>(b.signals[s].quantity)];
-      l.value = values[s];
+    for (int q = 0; q < kQuantityCount; ++q) {
+      if (!carries[q]) continue;
+      LatchedSample& l = latch_[q];
+      l.value = sums[q];
       l.time_ns = time_ns;
       ++l.sequence;
     }

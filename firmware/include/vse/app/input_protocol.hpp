@@ -1,5 +1,6 @@
 // Which frames and signals feed the estimator, and how each becomes an SI quantity. The default
-// is vse's own DBC (firmware/protocol/vse.dbc); another car's DBC is another table like it.
+// is vse's own DBC (firmware/protocol/vse.dbc); a car's own DBC comes in through a vehicle
+// profile (vse/profile/vehicle_profile.hpp), which builds the same table at start-up.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +11,7 @@
 
 namespace vse::app {
 
+// ISO 8855 conventions: x forward, y left, z up.
 enum class Quantity : std::uint8_t {
   kSteeringWheelAngle,  // rad, handwheel, left positive
   kYawRate,             // rad/s, left positive
@@ -20,24 +22,46 @@ enum class Quantity : std::uint8_t {
 };
 inline constexpr int kQuantityCount = static_cast<int>(Quantity::kCount);
 
+// One term of a quantity: quantity += to_si * (the signal's DBC physical value). A quantity
+// may have several terms in one message (a handwheel angle in a coarse and a fine signal, a
+// speed as the mean of four wheel speeds); to_si carries the unit conversion, the sign and the
+// term's weight.
 struct SignalBinding {
   Quantity quantity;
   std::uint8_t signal;  // index into the message's SignalDef table
-  double to_si;         // SI value = DBC physical value * to_si
+  double to_si;
 };
+
+inline constexpr int kMaxBindingsPerMessage = 8;
+inline constexpr int kMaxInputMessages = 4;
 
 struct MessageBinding {
   const can::MessageDef* message;
-  SignalBinding signals[4];
+  SignalBinding signals[kMaxBindingsPerMessage];
   std::uint8_t signal_count;
   bool triggers_step;  // in the per-IMU-frame mode, an accepted frame of this message steps
 };
 
-inline constexpr int kMaxInputMessages = 4;
-
 struct InputProtocol {
   MessageBinding messages[kMaxInputMessages];
   std::uint8_t message_count;
+
+  // Index of the message that carries quantity q, -1 if none does.
+  constexpr int messageOf(Quantity q) const {
+    for (int i = 0; i < message_count; ++i) {
+      for (int s = 0; s < messages[i].signal_count; ++s) {
+        if (messages[i].signals[s].quantity == q) return i;
+      }
+    }
+    return -1;
+  }
+  // The cycle time of the message that steps the filter in the per-IMU-frame mode, ms.
+  constexpr int triggerCycleMs() const {
+    for (int i = 0; i < message_count; ++i) {
+      if (messages[i].triggers_step) return messages[i].message->cycle_ms;
+    }
+    return 0;
+  }
 };
 
 inline constexpr double kDegToRad = std::numbers::pi / 180.0;

@@ -1,11 +1,12 @@
 // Builds the firmware's output frames (VSE_VELOCITY, VSE_YAW_FORCE, VSE_SIGMA, VSE_STATUS,
-// VSE_DIAG) from one step's estimate, with E2E protection. A value outside its signal's range
-// is sent clamped and flagged in the status frame (validity bit 6), never wrapped.
+// VSE_DIAG, VSE_OFFSETS) from one step's estimate, with E2E protection. A value outside its
+// signal's range is sent clamped and flagged in the status frame (validity bit 6), never wrapped.
 #pragma once
 
 #include <cstdint>
 
 #include "vse/app/frame_counters.hpp"
+#include "vse/app/sensor_offsets.hpp"
 #include "vse/can/codec.hpp"
 #include "vse/can/e2e.hpp"
 #include "vse/hal/can_bus.hpp"
@@ -36,9 +37,12 @@ struct EstimateSnapshot {
   std::uint32_t faults = 0;
   double nis = 0;
   std::uint32_t reset_count = 0;
+  double yaw_rate_offset = 0, lateral_accel_offset = 0;  // subtracted from the sensors, SI
+  OffsetState offset_state = OffsetState::kInitial;
+  std::uint32_t offset_samples = 0;
 };
 
-inline constexpr int kOutputFrames = 5;
+inline constexpr int kOutputFrames = 6;
 inline constexpr int kDiagPages = 10;
 
 class OutputEncoder {
@@ -77,16 +81,22 @@ class OutputEncoder {
     put(out[3], p::kVseStatus, p::vse_status::kFaults, e.faults & 0xFFFFu);
     put(out[3], p::kVseStatus, p::vse_status::kNis, e.nis);  // saturates at 25.5
     put(out[3], p::kVseStatus, p::vse_status::kResetCount, e.reset_count % 256u);
+    put(out[3], p::kVseStatus, p::vse_status::kOffsetState, static_cast<double>(e.offset_state));
 
     encodeDiag(out[4], c, bus);
+
+    start(out[5], p::kVseOffsets);
+    put(out[5], p::kVseOffsets, p::vse_offsets::kYawRateOffset, e.yaw_rate_offset);
+    put(out[5], p::kVseOffsets, p::vse_offsets::kLateralAccelOffset, e.lateral_accel_offset);
+    put(out[5], p::kVseOffsets, p::vse_offsets::kOffsetSamples, e.offset_samples);
     for (int i = 0; i < kOutputFrames; ++i) senders_[i].protect(kDefs[i]->data_id, out[i].data, 8);
     return validity;
   }
 
  private:
   static constexpr const can::MessageDef* kDefs[kOutputFrames] = {
-      &protocol::kVseVelocity, &protocol::kVseYawForce, &protocol::kVseSigma, &protocol::kVseStatus,
-      &protocol::kVseDiag};
+      &protocol::kVseVelocity, &protocol::kVseYawForce, &protocol::kVseSigma,
+      &protocol::kVseStatus,   &protocol::kVseDiag,     &protocol::kVseOffsets};
 
   static void start(hal::CanFrame& f, const can::MessageDef& m) {
     f = hal::CanFrame{};

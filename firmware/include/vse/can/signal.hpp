@@ -13,8 +13,9 @@ enum class ByteOrder : std::uint8_t {
 };
 
 enum class Protection : std::uint8_t {
-  kNone,    // no checksum or counter (most of a real car's frames)
-  kE2eP11,  // AUTOSAR E2E Profile 11 style: CRC-8 in byte 0, counter in byte 1 low nibble
+  kNone,            // no checksum or counter (most of a real car's frames)
+  kE2eP11,          // AUTOSAR E2E Profile 11 style: CRC-8 in byte 0, counter in byte 1 low nibble
+  kToyotaChecksum,  // Toyota: last byte = (length + id bytes + other data bytes) mod 256
 };
 
 inline constexpr std::int16_t kNotMultiplexed = -1;
