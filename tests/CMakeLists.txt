@@ -114,6 +114,12 @@ set_tests_properties(firmware_cli_no_interface PROPERTIES
 # table against the DBC.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME dbc_tools COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_dbc_tools.py)
+# The RAV4's real log through vse-firmware with the car's profile (issue 7 points 2-3). Debian's
+# python (the checks use only the standard library, but the PATH python may lack it).
+if(TARGET vse-firmware)
+  add_test(NAME rav4_replay
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rav4_replay.py ${PROJECT_BINARY_DIR})
+endif()
 add_test(NAME readme_frame_table_matches_dbc
   COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py
     ${PROJECT_SOURCE_DIR}/firmware/protocol/vse.dbc --check-markdown ${PROJECT_SOURCE_DIR}/README.md)
@@ -124,7 +130,7 @@ add_test(NAME readme_frame_table_matches_dbc
 # map its shadow memory in user-mode Linux's smaller process address space.
 option(VSE_VCAN_TESTS "Run the vcan tests (boots user-mode Linux where the kernel has no CAN)" ON)
 if(VSE_VCAN_TESTS)
-  foreach(name IN ITEMS replay_equivalence python_client bad_input faults)
+  foreach(name IN ITEMS replay_equivalence python_client bad_input faults rav4_canplayer)
     add_test(NAME vcan_${name}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
         ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_${name}.sh ${PROJECT_BINARY_DIR})

@@ -11,10 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "vse/app/firmware_loop.hpp"
 #include "vse/app/input_decoder.hpp"
 #include "vse/can/checksum.hpp"
 #include "vse/can/codec.hpp"
 #include "vse/hal/candump.hpp"
+#include "vse/hal/memory_bus.hpp"
 #include "vse/profile/dbc_file.hpp"
 #include "vse/profile/vehicle_profile.hpp"
 
@@ -198,6 +200,32 @@ TEST_F(Rav4Log, ACorruptedSpeedFrameIsRejectedAndCounted) {
   EXPECT_EQ(counters.rejectedFor(vse::app::RejectReason::kCrc), 1u);
   EXPECT_EQ(counters.rejectedFor(vse::app::RejectReason::kLength), 1u);
   EXPECT_TRUE(counters.balanced());
+}
+
+TEST(Rav4Profile, MeasurementNoiseFloorsAreTheSignalsQuantisation) {
+  vse::profile::VehicleProfile profile;
+  std::string error;
+  ASSERT_TRUE(vse::profile::loadProfile(kRoot + "/firmware/profiles/toyota-rav4/rav4.profile",
+                                        profile, error))
+      << error;
+  using Bus = vse::hal::MemoryBus<8>;
+  Bus bus;
+  vse::hal::ManualClock clock{0};
+  auto config = vse::estimator::defaultConfig();
+  config.vehicle = profile.vehicle;
+  const vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, vse::estimator::MlpRaekf<double>> loop(
+      bus, clock, {}, config, {vse::estimator::FilterKind::kEkf, vse::estimator::AdaptKind::kMlp},
+      profile.protocol);
+  const auto& floors = loop.filterConfig().bounds.r_floor;
+  const double yaw_lsb = 0.244 * vse::app::kDegToRad;  // rad/s
+  EXPECT_DOUBLE_EQ(floors[1], yaw_lsb * yaw_lsb / 12.0);
+  EXPECT_DOUBLE_EQ(floors[2], 0.03589 * 0.03589 / 12.0);
+  // SPEED's 0.01 km/h is finer than the default floor, which stays.
+  EXPECT_EQ(floors[0], config.bounds.r_floor[0]);
+  // vse's own protocol is finer everywhere: the defaults stand.
+  const vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, vse::estimator::MlpRaekf<double>> own(
+      bus, clock, {}, config, {vse::estimator::FilterKind::kEkf, vse::estimator::AdaptKind::kMlp});
+  EXPECT_EQ(own.filterConfig().bounds.r_floor, config.bounds.r_floor);
 }
 
 }  // namespace

@@ -75,8 +75,8 @@ class FirmwareLoop {
       : bus_(bus),
         clock_(clock),
         config_(config),
-        filter_config_(filter_config),
-        filter_(filter_config),
+        filter_config_(withQuantisationFloors(filter_config, protocol)),
+        filter_(filter_config_),
         decoder_(protocol, config.e2e_max_delta),
         offsets_(config.offsets, filter_config.vehicle.lf + filter_config.vehicle.lr,
                  cycleNs(protocol, Quantity::kYawRate) * 1e-9),
@@ -149,6 +149,8 @@ class FirmwareLoop {
   const SensorOffsetEstimator& offsets() const { return offsets_; }
   const EstimateSnapshot& last() const { return last_; }
   const Filter& filter() const { return filter_; }
+  // The filter's configuration as the loop runs it (with the quantisation floors).
+  const estimator::FilterConfig& filterConfig() const { return filter_config_; }
   const InputDecoder& decoder() const { return decoder_; }
   std::int64_t staleAfter(int message) const { return stale_after_ns_[message]; }
   // The E2E receiver's view of input message i at time `now`: NOT_AVAILABLE before its first
@@ -170,6 +172,28 @@ class FirmwareLoop {
       if (n < rx_.size()) break;
     }
     return total;
+  }
+
+  // A measurement cannot be known better than its signal's resolution: the R floor of each row
+  // is at least the quantisation noise variance LSB^2 / 12 of the signals it is made of (the
+  // RAV4's yaw rate comes in 0.244 deg/s steps; without this, adaptation drives its R below what
+  // the sensor can resolve and the gate then rejects every step of one LSB).
+  static estimator::FilterConfig withQuantisationFloors(estimator::FilterConfig c,
+                                                        const InputProtocol& p) {
+    const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
+    for (int row = 0; row < 3; ++row) {
+      const int i = p.messageOf(rows[row]);
+      if (i < 0) continue;
+      double lsb = 0.0;
+      for (int s = 0; s < p.messages[i].signal_count; ++s) {
+        const SignalBinding& b = p.messages[i].signals[s];
+        if (b.quantity == rows[row])
+          lsb += std::fabs(b.to_si * p.messages[i].message->signal(b.signal).factor);
+      }
+      const double variance = lsb * lsb / 12.0;
+      if (c.bounds.r_floor[row] < variance) c.bounds.r_floor[row] = variance;
+    }
+    return c;
   }
 
   static double cycleNs(const InputProtocol& p, Quantity q) {

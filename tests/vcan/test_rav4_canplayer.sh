@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Issue 7 point 2 on a bus: canplayer plays the RAV4's whole 60 s log onto vcan0 in real time
+# while vse-firmware runs on it with the RAV4 profile, receiving every id (--all-ids), and
+# candump records the estimates. Every frame is accounted for (received or counted as a kernel
+# overflow), the accepted and rejected counts equal the offline replay's, the estimates on the
+# bus are finite, the offset is learned.
+BUILD=$1
+source "$(dirname "$0")/common.sh"
+PROFILE="$ROOT/firmware/profiles/toyota-rav4/rav4.profile"
+LOG="$ROOT/tests/data/rav4/bus0.candump.log"
+
+"$FIRMWARE" --profile "$PROFILE" --replay "$LOG" --output /dev/null 2> "$WORK/offline.txt"
+candump -L vcan0,200:7F0 > "$WORK/live.log" &
+PIDS+=($!)
+"$FIRMWARE" --interface vcan0 --profile "$PROFILE" --all-ids 2> "$WORK/firmware.txt" &
+fw=$!
+PIDS+=($fw)
+sleep 1
+canplayer -I "$LOG" vcan0=can0
+sleep 1
+stop "$fw"
+sleep 0.5
+kill -INT "${PIDS[0]}" 2>/dev/null || true
+cat "$WORK/firmware.txt"
+
+frames=$(wc -l < "$LOG")
+received=$(counter "$WORK/firmware.txt" received)
+overflow=$(counter "$WORK/firmware.txt" rx_overflow)
+echo "log frames $frames, received $received, kernel overflow $overflow"
+check "every frame of the log accounted for" test "$((received + overflow))" -eq "$frames"
+check "received = accepted + rejected by reason" grep -q 'balanced=yes' "$WORK/firmware.txt"
+if [ "$overflow" -eq 0 ]; then
+  for c in accepted rejected_length rejected_unknown_id rejected_crc; do
+    check "$c as in the offline replay" \
+      test "$(counter "$WORK/firmware.txt" $c)" -eq "$(counter "$WORK/offline.txt" $c)"
+  done
+fi
+check "the yaw-rate offset was learned" test "$(counter "$WORK/firmware.txt" offset_state)" -eq 2
+check "no estimator reset" test "$(counter "$WORK/firmware.txt" resets)" -eq 0
+
+$DECODE "$WORK/live.log" --message VSE_VELOCITY > "$WORK/velocity.csv"
+rc=0
+$PY - "$WORK/velocity.csv" <<'PYEOF' || rc=$?
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+bad = [r for r in rows if any(v == "" or not math.isfinite(float(v)) for v in r.values())]
+print(f"{len(rows)} VSE_VELOCITY frames on the bus, {len(bad)} with a value not available")
+sys.exit(0 if len(rows) > 5000 and not bad else 1)
+PYEOF
+check "estimates on the bus finite throughout" test "$rc" -eq 0
+finish
