@@ -84,7 +84,8 @@ class Rav4Replay(unittest.TestCase):
         self.assertLess(first_valid, 5, "valid from the first steps")
         self.assertTrue(all(valid[first_valid:]), "valid throughout")
         self.assertEqual(max(int(v["ResetCount"]) for _, v in status), 0)
-        # Vx follows the measured speed (8.2..20.3 m/s on this drive) without excursions.
+        # Vx stays within the drive's speed range (8.2..20.3 m/s); the MLP-RAEKF's short
+        # excursions inside it are documented in docs/real-data.md.
         measured = [r[2] for r in self.rows]
         speeds = [v["Vx"] for _, v in velocity]
         self.assertGreater(min(speeds[10:]), min(measured) - 0.5)
