@@ -8,6 +8,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(VSE_BUILD_TESTS "Build the test suite" ON)
 option(VSE_BUILD_TOOLS "Build the command-line tools" ON)
+# Bare metal (toolchain/arm-none-eabi-*): the estimator, the loop and the board demonstration
+# only; the tools, the unit tests, SocketCAN and the start-up file readers need an OS.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(VSE_BARE_METAL ON)
+  set(VSE_BUILD_TESTS OFF)
+  set(VSE_BUILD_TOOLS OFF)
+else()
+  set(VSE_BARE_METAL OFF)
+endif()
 set(VSE_SANITIZERS "" CACHE STRING "Comma-separated -fsanitize= list for the whole build (e.g. address,undefined)")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -18,6 +27,12 @@ add_library(vse_warnings INTERFACE)
 target_compile_options(vse_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
   -Wdouble-promotion -Wcast-align -Wimplicit-fallthrough $<$<BOOL:${VSE_WERROR}>:-Werror>)
+
+# No fused multiply-add contraction: the host, the Linux ECUs and the microcontrollers then
+# compute the same expressions the same way, and a software-in-the-loop run on the host predicts
+# the ECU's output (docs/targets.md: with contraction the float MLP-RAEKF's sideslip RMSE moved
+# 16 % between x86-64 and ARM; without, 7e-4). It costs the Cortex-M4F 6 % more instructions.
+add_compile_options(-ffp-contract=off)
 
 if(VSE_SANITIZERS)
   add_compile_options(-fsanitize=${VSE_SANITIZERS} -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -30,7 +45,8 @@ add_subdirectory(firmware)
 if(VSE_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
+enable_testing()
 if(VSE_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(targets/mps2)

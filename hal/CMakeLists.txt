@@ -8,10 +8,17 @@ add_library(vse_hal_memory INTERFACE)
 target_include_directories(vse_hal_memory INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/memory/include)
 target_link_libraries(vse_hal_memory INTERFACE vse_hal)
 
+# Bare metal: the CAN controller interface an integrator implements, and its CanBus adapter.
+add_library(vse_hal_baremetal INTERFACE)
+target_include_directories(vse_hal_baremetal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/baremetal/include)
+target_link_libraries(vse_hal_baremetal INTERFACE vse_hal)
+
 # candump logs: parse and format lines, and a bus that replays one on a virtual clock.
-add_library(vse_hal_replay STATIC replay/src/candump.cpp replay/src/replay_bus.cpp)
-target_include_directories(vse_hal_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
-target_link_libraries(vse_hal_replay PUBLIC vse_hal PRIVATE vse_warnings)
+if(NOT VSE_BARE_METAL)
+  add_library(vse_hal_replay STATIC replay/src/candump.cpp replay/src/replay_bus.cpp)
+  target_include_directories(vse_hal_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/replay/include)
+  target_link_libraries(vse_hal_replay PUBLIC vse_hal PRIVATE vse_warnings)
+endif()
 
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   add_library(vse_hal_posix INTERFACE)

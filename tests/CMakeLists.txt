@@ -1,5 +1,18 @@
-find_package(GTest REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  # Debian ships GoogleTest's sources (/usr/src/googletest): built for the target here, since
+  # the packaged libraries are the host's.
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+  add_library(GTest::gtest_main ALIAS gtest_main)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
+
+# Cross builds run the target's programs under the emulator (qemu-user): add_test does it for a
+# command that names a target, gtest_discover_tests for the test lists, and the cmake -P scripts
+# below get it as EMULATOR.
+string(REPLACE ";" " " VSE_EMULATOR "${CMAKE_CROSSCOMPILING_EMULATOR}")
 
 add_executable(make_example_log tools/make_example_log.cpp)
 target_include_directories(make_example_log PRIVATE ${PROJECT_SOURCE_DIR}/tools/common)
@@ -35,7 +48,7 @@ gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
 # Golden output: the default technique (MLP-RAEKF, double) and the float build on the example log.
 foreach(variant IN ITEMS double float)
   add_test(NAME golden_output_${variant}
-    COMMAND ${CMAKE_COMMAND}
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}"
       -DPROGRAM=$<TARGET_FILE:vse-estimate> -DINPUT_OPTION=--input
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
       -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.golden_${variant}.csv
@@ -45,7 +58,7 @@ foreach(variant IN ITEMS double float)
 endforeach()
 
 # The command-line contract of vse-estimate.
-set(estimate $<TARGET_FILE:vse-estimate>)
+set(estimate vse-estimate)
 add_test(NAME cli_help COMMAND ${estimate} --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: vse-estimate")
 add_test(NAME cli_unknown_option COMMAND ${estimate} --frobnicate)
@@ -55,10 +68,10 @@ set_tests_properties(cli_bad_filter PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_malformed_line_names_the_line
-  COMMAND ${CMAKE_COMMAND} -DESTIMATE=${estimate} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/malformed.csv
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate> -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/malformed.csv
     -DEXPECT=malformed.csv:4: -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 add_test(NAME cli_bad_vehicle_names_the_line
-  COMMAND ${CMAKE_COMMAND} -DESTIMATE=${estimate} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate> -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
     -DARGS=--vehicle\ ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_vehicle.txt
     -DEXPECT=bad_vehicle.txt:3:\ unknown\ key\ 'wheelbase' -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAKE_CURRENT_SOURCE_DIR}/data/sedan_vehicle.txt
@@ -68,7 +81,7 @@ add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAK
 # equal the committed reference; a change to the filters that moves these numbers updates it
 # deliberately (tests/data/README.md).
 add_test(NAME eval_regression_subset
-  COMMAND ${CMAKE_COMMAND} -DEVAL=$<TARGET_FILE:vse-eval>
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DEVAL=$<TARGET_FILE:vse-eval>
     -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/eval_subset.md
     -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/eval_subset.md
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_eval_subset.cmake)
@@ -86,7 +99,7 @@ gtest_discover_tests(vse_firmware_tests DISCOVERY_TIMEOUT 60)
 # --seed 1 --duration 8 --candump) replayed in both step modes.
 foreach(mode IN ITEMS imu period)
   add_test(NAME golden_firmware_${mode}
-    COMMAND ${CMAKE_COMMAND}
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}"
       -DPROGRAM=$<TARGET_FILE:vse-firmware> -DINPUT_OPTION=--replay
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump
       -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.firmware_${mode}.golden.candump
@@ -96,7 +109,7 @@ foreach(mode IN ITEMS imu period)
 endforeach()
 
 # The command-line contract of vse-firmware.
-set(firmware $<TARGET_FILE:vse-firmware>)
+set(firmware vse-firmware)
 add_test(NAME firmware_cli_help COMMAND ${firmware} --help)
 set_tests_properties(firmware_cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: vse-firmware")
 add_test(NAME firmware_cli_unknown_option COMMAND ${firmware} --frobnicate)
@@ -116,7 +129,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME dbc_tools COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_dbc_tools.py)
 # The RAV4's real log through vse-firmware with the car's profile (issue 7 points 2-3). Debian's
 # python (the checks use only the standard library, but the PATH python may lack it).
-if(TARGET vse-firmware)
+if(TARGET vse-firmware AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME rav4_replay
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rav4_replay.py ${PROJECT_BINARY_DIR})
 endif()
@@ -129,7 +142,7 @@ add_test(NAME readme_frame_table_matches_dbc
 # them). Behaviour only: no timing assertions. The sanitize preset turns them off: ASan cannot
 # map its shadow memory in user-mode Linux's smaller process address space.
 option(VSE_VCAN_TESTS "Run the vcan tests (boots user-mode Linux where the kernel has no CAN)" ON)
-if(VSE_VCAN_TESTS)
+if(VSE_VCAN_TESTS AND NOT CMAKE_CROSSCOMPILING)
   foreach(name IN ITEMS replay_equivalence python_client bad_input faults rav4_canplayer)
     add_test(NAME vcan_${name}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
@@ -140,21 +153,23 @@ endif()
 
 # vse-bench: its modes run, a timed loop that allocates reports an error (and the dynamic-size
 # baseline reports its allocations per iteration instead), and the count mode runs.
-set(bench $<TARGET_FILE:vse-bench>)
-add_test(NAME bench_step_runs_without_allocating
-  COMMAND ${bench} --benchmark_filter=^step/MLP-RAEKF/double$ --benchmark_min_time=0.01)
-set_tests_properties(bench_step_runs_without_allocating PROPERTIES
-  PASS_REGULAR_EXPRESSION "step/MLP-RAEKF/double" FAIL_REGULAR_EXPRESSION "ERROR|heap allocation")
-# Under AddressSanitizer vse-bench can count only operator new, not malloc (ASan owns malloc),
-# so the two tests that need malloc counted run in the other builds.
-if(NOT VSE_SANITIZERS)
-  add_test(NAME bench_allocation_check_fails_an_allocating_loop
-    COMMAND ${bench} --benchmark_filter=^selftest/allocates$ --benchmark_min_time=0.01)
-  set_tests_properties(bench_allocation_check_fails_an_allocating_loop PROPERTIES
-    ENVIRONMENT VSE_BENCH_SELFTEST=1 PASS_REGULAR_EXPRESSION "heap allocation in the timed region")
-  add_test(NAME bench_baseline_counts_its_allocations
-    COMMAND ${bench} --benchmark_filter=^baseline/ --benchmark_min_time=0.01)
-  set_tests_properties(bench_baseline_counts_its_allocations PROPERTIES
-    PASS_REGULAR_EXPRESSION "allocs_per_iteration=[1-9]")
+if(TARGET vse-bench)
+  set(bench vse-bench)
+  add_test(NAME bench_step_runs_without_allocating
+    COMMAND ${bench} --benchmark_filter=^step/MLP-RAEKF/double$ --benchmark_min_time=0.01)
+  set_tests_properties(bench_step_runs_without_allocating PROPERTIES
+    PASS_REGULAR_EXPRESSION "step/MLP-RAEKF/double" FAIL_REGULAR_EXPRESSION "ERROR|heap allocation")
+  # Under AddressSanitizer vse-bench can count only operator new, not malloc (ASan owns malloc),
+  # so the two tests that need malloc counted run in the other builds.
+  if(NOT VSE_SANITIZERS)
+    add_test(NAME bench_allocation_check_fails_an_allocating_loop
+      COMMAND ${bench} --benchmark_filter=^selftest/allocates$ --benchmark_min_time=0.01)
+    set_tests_properties(bench_allocation_check_fails_an_allocating_loop PROPERTIES
+      ENVIRONMENT VSE_BENCH_SELFTEST=1 PASS_REGULAR_EXPRESSION "heap allocation in the timed region")
+    add_test(NAME bench_baseline_counts_its_allocations
+      COMMAND ${bench} --benchmark_filter=^baseline/ --benchmark_min_time=0.01)
+    set_tests_properties(bench_baseline_counts_its_allocations PROPERTIES
+      PASS_REGULAR_EXPRESSION "allocs_per_iteration=[1-9]")
+  endif()
+  add_test(NAME bench_count_mode COMMAND ${bench} --count loop/EKF/float 1000)
 endif()
-add_test(NAME bench_count_mode COMMAND ${bench} --count loop/EKF/float 1000)

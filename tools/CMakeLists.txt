@@ -17,10 +17,14 @@ target_link_libraries(vse-sim PRIVATE vse_tools_common vse_warnings)
 add_executable(vse-eval vse-eval/main.cpp)
 target_link_libraries(vse-eval PRIVATE vse_tools_common vse_warnings)
 
-# Benchmarks (Google Benchmark from Debian's libbenchmark-dev).
-find_package(benchmark REQUIRED)
-add_executable(vse-bench vse-bench/main.cpp vse-bench/runners.cpp common/allocation_counter.cpp)
-target_link_libraries(vse-bench PRIVATE vse_tools_common vse_app vse_hal_memory benchmark::benchmark
-                                        vse_warnings)
-# The counting operator new pairs new with malloc and delete with free by design.
-set_source_files_properties(common/allocation_counter.cpp PROPERTIES COMPILE_OPTIONS -Wno-mismatched-new-delete)
+# Benchmarks (Google Benchmark from Debian's libbenchmark-dev; the host's, so not in cross builds).
+option(VSE_BUILD_BENCH "Build vse-bench" ON)
+if(VSE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_executable(vse-bench vse-bench/main.cpp vse-bench/runners.cpp common/allocation_counter.cpp)
+  target_link_libraries(vse-bench PRIVATE vse_tools_common vse_app vse_hal_memory
+                                          benchmark::benchmark vse_warnings)
+  # The counting operator new pairs new with malloc and delete with free by design.
+  set_source_files_properties(common/allocation_counter.cpp PROPERTIES COMPILE_OPTIONS
+                                                                       -Wno-mismatched-new-delete)
+endif()

@@ -4,7 +4,9 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ clang libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3-numpy python3-matplotlib valgrind clang-format
-          user-mode-linux kmod can-utils iproute2 python3-can)
+          user-mode-linux kmod can-utils iproute2 python3-can
+          g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
+          gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,5 +1,7 @@
 # Runs vse-eval --subset and compares its table with the committed reference, byte for byte.
-execute_process(COMMAND ${EVAL} --subset OUTPUT_FILE ${OUTPUT} RESULT_VARIABLE rc)
+# EMULATOR: how a cross build runs the program (qemu-user), empty on the host.
+separate_arguments(emulator UNIX_COMMAND "${EMULATOR}")
+execute_process(COMMAND ${emulator} ${EVAL} --subset OUTPUT_FILE ${OUTPUT} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "vse-eval --subset failed with ${rc}")
 endif()

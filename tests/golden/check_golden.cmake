@@ -4,8 +4,10 @@
 #   cmake -DPROGRAM=<exe> -DINPUT_OPTION=<--input|--replay> -DINPUT=<file> -DREFERENCE=<file>
 #         -DOUTPUT=<file> [-DARGS=...] -P check_golden.cmake
 separate_arguments(extra UNIX_COMMAND "${ARGS}")
+# EMULATOR: how a cross build runs the program (qemu-user), empty on the host.
+separate_arguments(emulator UNIX_COMMAND "${EMULATOR}")
 execute_process(
-  COMMAND ${PROGRAM} ${extra} --quiet ${INPUT_OPTION} ${INPUT} --output ${OUTPUT}
+  COMMAND ${emulator} ${PROGRAM} ${extra} --quiet ${INPUT_OPTION} ${INPUT} --output ${OUTPUT}
   RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${PROGRAM} failed with ${rc}")

@@ -45,6 +45,11 @@ class RealWorldDbc(unittest.TestCase):
         kin = {s.name: s for s in msgs["KINEMATICS"].signals}
         self.assertAlmostEqual(kin["YAW_RATE"].offset, -125.0)
         self.assertIsNone(msgs["KINEMATICS"].data_id)
+        # [0|65535] on a 10-bit scaled signal is a placeholder, not a range (as in the C++ reader).
+        self.assertEqual((kin["ACCEL_Y"].minimum, kin["ACCEL_Y"].maximum), (0.0, 0.0))
+        self.assertEqual((steer["STEER_ANGLE"].minimum, steer["STEER_ANGLE"].maximum), (-500.0, 500.0))
+        encoder = {s.name: s for s in msgs["SPEED"].signals}["ENCODER"]
+        self.assertEqual((encoder.minimum, encoder.maximum), (0.0, 255.0))
 
     def test_header_generation_succeeds(self):
         with tempfile.TemporaryDirectory() as d:

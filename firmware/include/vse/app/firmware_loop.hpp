@@ -368,7 +368,9 @@ class FirmwareLoop {
   FrameCounters counters_;
   FusionStatistics statistics_;
   EstimateSnapshot last_;
-  std::array<hal::RxFrame, 32> rx_{};
+  // Frames are drained in batches of 8 (192 bytes): a microcontroller's RAM is counted in kB, and
+  // a batch only bounds one receive call, not how many frames a cycle takes.
+  std::array<hal::RxFrame, 8> rx_{};
   std::int64_t stale_after_ns_[kMaxInputMessages] = {};
   std::int64_t trigger_cycle_ns_ = 10'000'000;
   std::int64_t virtual_now_ = 0;

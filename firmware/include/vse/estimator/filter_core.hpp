@@ -309,7 +309,7 @@ class FilterCore {
     restart(x0);
     ++status_.reset_count;
     status_.steps_since_reset = 0;
-    status_.faults |= kReset | (non_finite ? kStateNonFinite : 0u);
+    status_.faults |= kReset | (non_finite ? std::uint32_t{kStateNonFinite} : std::uint32_t{0});
   }
 
   std::uint32_t adapt(const InnovationRecord<T, N, M>& record) {

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <type_traits>
 
 #include "vse/estimator/ekf.hpp"
 #include "vse/estimator/noise_adaptation.hpp"
@@ -61,5 +62,14 @@ decltype(auto) withTechnique(Technique t, F&& f) {
   if (t.adapt == AdaptKind::kCm) return f.template operator()<CmRaukf<T>>();
   return f.template operator()<MlpRaukf<T>>();
 }
+
+// The filter type of a technique known at compile time (a bare-metal build picks one).
+template <FilterKind F, AdaptKind A, typename T>
+using FilterFor = std::conditional_t<
+    F == FilterKind::kEkf,
+    std::conditional_t<A == AdaptKind::kNone, FixedEkf<T>,
+                       std::conditional_t<A == AdaptKind::kCm, CmRaekf<T>, MlpRaekf<T>>>,
+    std::conditional_t<A == AdaptKind::kNone, FixedUkf<T>,
+                       std::conditional_t<A == AdaptKind::kCm, CmRaukf<T>, MlpRaukf<T>>>>;
 
 }  // namespace vse::estimator

@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""Compares a board's demonstration output with the host's (reference.txt, all techniques):
+the steps and frame counters must be equal, the RMSE values within the tolerance below, and the
+heap calls zero.
+
+  compare_demo.py BOARD_OUTPUT REFERENCE
+
+Tolerance: the board runs the same source with another compiler, libm and FPU, so the last bits
+of the estimates may differ; what reaches the bus is quantised (1e-4 rad for the sideslip and
+the yaw rate), and a value on a quantisation boundary may round the other way. A relative
+difference of 1e-3 in an RMSE allows a few such roundings in 801 steps; docs/targets.md has the
+differences measured.
+"""
+import re
+import sys
+
+RELATIVE_TOLERANCE = 1e-3
+
+
+def blocks(text):
+    out, current = {}, None
+    for line in text.splitlines():
+        m = re.match(r"vse demo: (\S+), (\w+)$", line)
+        if m:
+            current = (m.group(1), m.group(2))
+            out[current] = {}
+            continue
+        if current is None:
+            continue
+        for key, value in re.findall(r"(\w+)=(\S+)", line):
+            out[current][key] = value
+    return out
+
+
+def main():
+    board = blocks(open(sys.argv[1]).read())
+    reference = blocks(open(sys.argv[2]).read())
+    failures = 0
+    for key, values in board.items():
+        ref = reference.get(key)
+        if ref is None:
+            print(f"no host reference for {key}")
+            return 1
+        for name in ("steps", "received", "accepted", "rejected", "sent", "send_dropped",
+                     "balanced", "heap_calls"):
+            if values.get(name) != ref.get(name):
+                print(f"{key} {name}: board {values.get(name)}, host {ref.get(name)}")
+                failures += 1
+        for name in ("beta_rmse_rad", "r_rmse_rad_s"):
+            b, h = float(values[name]), float(ref[name])
+            rel = abs(b - h) / h
+            status = "ok" if rel <= RELATIVE_TOLERANCE else "FAIL"
+            print(f"{status} {key[0]} {key[1]} {name}: board {b:.9f}, host {h:.9f}, "
+                  f"relative difference {rel:.2e} (tolerance {RELATIVE_TOLERANCE:g})")
+            failures += rel > RELATIVE_TOLERANCE
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
