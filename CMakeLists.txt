@@ -45,8 +45,12 @@ add_subdirectory(firmware)
 if(VSE_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
+# Cross builds run the target's programs under the emulator (qemu-user, qemu-system-arm): add_test
+# does it for a command that names a target, gtest_discover_tests for the test lists, and the
+# cmake -P test scripts get it as EMULATOR.
+string(REPLACE ";" " " VSE_EMULATOR "${CMAKE_CROSSCOMPILING_EMULATOR}")
 enable_testing()
 if(VSE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
-add_subdirectory(targets/mps2)
+add_subdirectory(firmware/boards/mps2)

@@ -3,16 +3,10 @@ if(CMAKE_CROSSCOMPILING)
   # the packaged libraries are the host's.
   set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
   add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
-  add_library(GTest::gtest_main ALIAS gtest_main)
 else()
   find_package(GTest REQUIRED)
 endif()
 include(GoogleTest)
-
-# Cross builds run the target's programs under the emulator (qemu-user): add_test does it for a
-# command that names a target, gtest_discover_tests for the test lists, and the cmake -P scripts
-# below get it as EMULATOR.
-string(REPLACE ";" " " VSE_EMULATOR "${CMAKE_CROSSCOMPILING_EMULATOR}")
 
 add_executable(make_example_log tools/make_example_log.cpp)
 target_include_directories(make_example_log PRIVATE ${PROJECT_SOURCE_DIR}/tools/common)
@@ -46,12 +40,30 @@ target_compile_options(vse_no_alloc_tests PRIVATE -Wall -Wextra -Werror -Wno-mis
 gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # Golden output: the default technique (MLP-RAEKF, double) and the float build on the example log.
+# A cross build compares the double output with the host's golden file within a relative 1e-6
+# (aarch64 and armhf libm round some results differently; measured 3.2e-7, docs/targets.md),
+# and the float output with its own platform's golden file, byte for byte: the float MLP-RAEKF
+# amplifies the last bit (its sideslip departs by up to 3.8e-4 rad from x86-64's), so only the
+# platform's own file pins it.
+set(golden_tolerance_double "")
+set(golden_suffix_float "")
+if(CMAKE_CROSSCOMPILING)
+  set(golden_tolerance_double "--rel 1e-6")
+  set(golden_suffix_float ".${CMAKE_SYSTEM_PROCESSOR}")
+endif()
 foreach(variant IN ITEMS double float)
+  set(suffix "")
+  set(tolerance "")
+  if(variant STREQUAL "float")
+    set(suffix "${golden_suffix_float}")
+  else()
+    set(tolerance "${golden_tolerance_double}")
+  endif()
   add_test(NAME golden_output_${variant}
-    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}"
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" "-DTOLERANCE=${tolerance}"
       -DPROGRAM=$<TARGET_FILE:vse-estimate> -DINPUT_OPTION=--input
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
-      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.golden_${variant}.csv
+      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.golden_${variant}${suffix}.csv
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/example_sine.out_${variant}.csv
       -DARGS=--scalar\ ${variant}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_golden.cmake)
@@ -80,8 +92,15 @@ add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAK
 # Evaluation regression: vse-eval's subset (matched truth, sine, seed 1, all techniques) must
 # equal the committed reference; a change to the filters that moves these numbers updates it
 # deliberately (tests/data/README.md).
+# Cross builds: within 1e-6 relative, except the MLP-RAEKF rows, whose figures move by up to
+# 9.4 % with the platform's libm (the rounding sensitivity of docs/estimator.md): 0.15 for them.
+set(eval_tolerance "")
+if(CMAKE_CROSSCOMPILING)
+  set(eval_tolerance "--rel 1e-6 --loose MLP-RAEKF --loose-rel 0.15")
+endif()
 add_test(NAME eval_regression_subset
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DEVAL=$<TARGET_FILE:vse-eval>
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" "-DTOLERANCE=${eval_tolerance}"
+    -DEVAL=$<TARGET_FILE:vse-eval>
     -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/eval_subset.md
     -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/eval_subset.md
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_eval_subset.cmake)
@@ -126,7 +145,7 @@ set_tests_properties(firmware_cli_no_interface PROPERTIES
 # The DBC tools (generator parser on a real car's DBC, Python codec), and the README's frame
 # table against the DBC.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-add_test(NAME dbc_tools COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_dbc_tools.py)
+add_test(NAME dbc_tools COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_dbc_tools.py)
 # The RAV4's real log through vse-firmware with the car's profile (issue 7 points 2-3). Debian's
 # python (the checks use only the standard library, but the PATH python may lack it).
 if(TARGET vse-firmware AND NOT CMAKE_CROSSCOMPILING)
@@ -134,7 +153,7 @@ if(TARGET vse-firmware AND NOT CMAKE_CROSSCOMPILING)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rav4_replay.py ${PROJECT_BINARY_DIR})
 endif()
 add_test(NAME readme_frame_table_matches_dbc
-  COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py
     ${PROJECT_SOURCE_DIR}/firmware/protocol/vse.dbc --check-markdown ${PROJECT_SOURCE_DIR}/README.md)
 
 # Real vcan (issue 4 points 2-5): inside user-mode Linux on machines without CAN in the kernel.

@@ -5,6 +5,10 @@ execute_process(COMMAND ${emulator} ${EVAL} --subset OUTPUT_FILE ${OUTPUT} RESUL
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "vse-eval --subset failed with ${rc}")
 endif()
+include(${CMAKE_CURRENT_LIST_DIR}/compare_tolerant.cmake)
+if(TOLERANCE)
+  return()  # compared within the tolerance above
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUTPUT} ${REFERENCE} RESULT_VARIABLE diff)
 if(NOT diff EQUAL 0)
   file(READ ${OUTPUT} got)

@@ -308,15 +308,21 @@ bool parseDbc(std::string_view text, const std::string& path, DbcFile& out, std:
   return true;
 }
 
-bool loadDbc(const std::string& path, DbcFile& out, std::string& error) {
+bool readTextFile(const std::string& path, std::string& text, std::string& error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     error = path + ": cannot read";
     return false;
   }
-  std::stringstream text;
-  text << in.rdbuf();
-  return parseDbc(text.str(), path, out, error);
+  std::stringstream s;
+  s << in.rdbuf();
+  text = s.str();
+  return true;
+}
+
+bool loadDbc(const std::string& path, DbcFile& out, std::string& error) {
+  std::string text;
+  return readTextFile(path, text, error) && parseDbc(text, path, out, error);
 }
 
 }  // namespace vse::profile

@@ -3,9 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
-#include <sstream>
 
 #include "vse/model/vehicle_file.hpp"
 
@@ -457,14 +455,8 @@ bool parseProfile(std::string_view text, const std::string& path, VehicleProfile
 }
 
 bool loadProfile(const std::string& path, VehicleProfile& out, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path + ": cannot read";
-    return false;
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return parseProfile(text.str(), path, out, error);
+  std::string text;
+  return readTextFile(path, text, error) && parseProfile(text, path, out, error);
 }
 
 }  // namespace vse::profile

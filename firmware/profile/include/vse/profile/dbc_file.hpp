@@ -48,6 +48,9 @@ bool parseDbc(std::string_view text, const std::string& path, DbcFile& out, std:
 // Reads and parses a file.
 bool loadDbc(const std::string& path, DbcFile& out, std::string& error);
 
+// The whole file as text; false with "PATH: cannot read" in `error`.
+bool readTextFile(const std::string& path, std::string& text, std::string& error);
+
 // A DBC range that is a placeholder, not a physical range: minimum 0 and a maximum that no raw
 // value reaches, on a scaled signal (opendbc writes [0|65535] on 10-bit signals whose physical
 // values are negative half the time). Such a range is not checked; tools/dbc/dbc2cpp.py applies

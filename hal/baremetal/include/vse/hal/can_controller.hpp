@@ -14,7 +14,8 @@
 namespace vse::hal {
 
 template <typename C>
-concept CanController = requires(C c, const C cc, CanFrame& f, std::int64_t& t, const CanFrame& out) {
+concept CanController = requires(C c, const C cc, CanFrame& f, std::int64_t& t,
+                                 const CanFrame& out) {
   // Takes the oldest received frame (from the controller's FIFO or the driver's ISR ring) and
   // its receive time in ns; false when none is pending. Never blocks.
   { c.read(f, t) } -> std::same_as<bool>;

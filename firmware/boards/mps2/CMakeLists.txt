@@ -22,13 +22,19 @@ set(reference ${CMAKE_CURRENT_SOURCE_DIR}/reference.txt)
 set(techniques EKF CM-RAEKF MLP-RAEKF UKF CM-RAUKF MLP-RAUKF)
 
 if(NOT VSE_BARE_METAL)
-  # The host's run of all twelve technique/scalar pairs: byte-identical to reference.txt.
+  # The host's run of all twelve technique/scalar pairs: byte-identical to reference.txt (a
+  # cross-built Linux ECU's within compare_demo.py's tolerance, like the boards').
+  set(compare "")
+  if(CMAKE_CROSSCOMPILING)
+    set(compare ${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py)
+  endif()
   add_executable(vse-demo-host demo.cpp board_host.cpp)
   target_compile_definitions(vse-demo-host PRIVATE VSE_DEMO_ALL)
   target_link_libraries(vse-demo-host PRIVATE vse_demo vse_warnings)
   if(VSE_BUILD_TESTS)
     add_test(NAME mps2_demo_host_reference
-      COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:vse-demo-host> -DREFERENCE=${reference}
+      COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-demo-host>
+        -DREFERENCE=${reference} -DCOMPARE=${compare}
         -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/host_demo.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
   endif()
   return()
@@ -41,7 +47,6 @@ if(VSE_QEMU_MACHINE STREQUAL "mps2-an500")
 else()
   set(scalars float)
 endif()
-string(REPLACE ";" " " emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
 set(images "")
 foreach(scalar IN LISTS scalars)
   set(index 0)
@@ -63,7 +68,7 @@ foreach(scalar IN LISTS scalars)
                           -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${image}.map)
       set_target_properties(${image} PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
       add_test(NAME demo_${technique}_${scalar}_${opt}
-        COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${emulator}" -DPROGRAM=$<TARGET_FILE:${image}>
+        COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:${image}>
           -DREFERENCE=${reference} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/${image}.txt
           -DCOMPARE=${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py
           -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
@@ -75,7 +80,7 @@ foreach(scalar IN LISTS scalars)
 endforeach()
 
 # Flash, RAM and stack of every image against the budget (measured values plus the margin that
-# targets/mps2/budget.txt states); the table of docs/targets.md comes from the same script.
+# firmware/boards/mps2/budget.txt states); the table of docs/targets.md comes from the same script.
 add_test(NAME memory_budget
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/size_report.py ${CMAKE_CURRENT_BINARY_DIR}
     --machine ${VSE_QEMU_MACHINE} --budget ${CMAKE_CURRENT_SOURCE_DIR}/budget.txt)

@@ -2,14 +2,14 @@
 """Flash, RAM and stack of every demonstration image of a bare-metal build, and the figures the
 QEMU runs printed (instructions per step and per loop iteration).
 
-  size_report.py BUILD_DIR/targets/mps2 --machine mps2-an386 [--budget budget.txt]
+  size_report.py BUILD_DIR/firmware/boards/mps2 --machine mps2-an386 [--budget budget.txt]
                  [--markdown OUT.md] [--write-budget budget.txt]
 
 Flash is what the estimator with its firmware loop and the board support take: .text, .rodata,
 .ARM.exidx, .init_array and the .data image, less the recording the demonstration carries (the
 frames and the truth, vse::demo::k*). RAM is .data + .bss + the stack's high-water mark (the
 painted stack, as the run measured it). With --budget, exits 1 if an image exceeds its line of
-the budget file ("IMAGE FLASH_MAX RAM_MAX", bytes).
+the budget file ("MACHINE IMAGE FLASH_MAX RAM_MAX", bytes).
 """
 import argparse
 import glob
@@ -88,13 +88,13 @@ def main():
         with open(args.write_budget, "a") as f:
             for r in rows:
                 up = lambda v: int(-(-v * (1 + MARGIN) // 256) * 256)  # noqa: E731
-                f.write(f"{r[0]} {up(r[1])} {up(r[5])}\n")
+                f.write(f"{args.machine} {r[0]} {up(r[1])} {up(r[5])}\n")
     if args.budget:
         budget = {}
         for line in open(args.budget):
             parts = line.split()
-            if len(parts) == 3 and not line.startswith("#"):
-                budget[parts[0]] = (int(parts[1]), int(parts[2]))
+            if len(parts) == 4 and not line.startswith("#") and parts[0] == args.machine:
+                budget[parts[1]] = (int(parts[2]), int(parts[3]))
         failures = 0
         for r in rows:
             if r[0] not in budget:

@@ -97,7 +97,8 @@ __attribute__((noinline)) void fortyThousandInstructions() {
       "1:\n"
       ".rept 398\n nop\n .endr\n"
       "subs r0, r0, #1\n"
-      "bne 1b\n" ::: "r0", "cc");
+      "bne 1b\n" ::
+          : "r0", "cc");
 #endif
 }
 
@@ -130,12 +131,14 @@ class RecordedController {
   }
   bool write(const vse::hal::CanFrame& f) {
     if (f.id == p::kVseVelocity.id && step_ < kSteps) {
-      const double beta = vse::can::decode(f.data, p::kVseVelocity.signal(p::vse_velocity::kSideslip)).value;
+      const double beta =
+          vse::can::decode(f.data, p::kVseVelocity.signal(p::vse_velocity::kSideslip)).value;
       const double e = beta - static_cast<double>(vse::demo::kTruthSideslip[step_]);
       beta_sq_ += e * e;
     }
     if (f.id == p::kVseYawForce.id && step_ < kSteps) {
-      const double r = vse::can::decode(f.data, p::kVseYawForce.signal(p::vse_yaw_force::kYawRate)).value;
+      const double r =
+          vse::can::decode(f.data, p::kVseYawForce.signal(p::vse_yaw_force::kYawRate)).value;
       const double e = r - static_cast<double>(vse::demo::kTruthYawRate[step_]);
       r_sq_ += e * e;
       ++step_;
@@ -202,24 +205,45 @@ bool runDemo() {
   }
 
   const vse::app::FrameCounters& c = loop.counters();
-  line.s("vse demo: ").s(kTechnique.name().data()).s(", ").s(sizeof(Scalar) == 4 ? "float" : "double")
+  line.s("vse demo: ")
+      .s(kTechnique.name().data())
+      .s(", ")
+      .s(sizeof(Scalar) == 4 ? "float" : "double")
       .print();
-  line.s("steps=").u(c.steps).s(" beta_rmse_rad=").f(controller.betaRmse(), 9)
-      .s(" r_rmse_rad_s=").f(controller.yawRateRmse(), 9).print();
-  line.s("received=").u(c.received).s(" accepted=").u(c.accepted).s(" rejected=")
-      .u(c.rejectedTotal()).s(" sent=").u(c.sent).s(" send_dropped=").u(c.send_dropped)
-      .s(" balanced=").s(c.balanced() ? "yes" : "no").print();
+  line.s("steps=")
+      .u(c.steps)
+      .s(" beta_rmse_rad=")
+      .f(controller.betaRmse(), 9)
+      .s(" r_rmse_rad_s=")
+      .f(controller.yawRateRmse(), 9)
+      .print();
+  line.s("received=")
+      .u(c.received)
+      .s(" accepted=")
+      .u(c.accepted)
+      .s(" rejected=")
+      .u(c.rejectedTotal())
+      .s(" sent=")
+      .u(c.sent)
+      .s(" send_dropped=")
+      .u(c.send_dropped)
+      .s(" balanced=")
+      .s(c.balanced() ? "yes" : "no")
+      .print();
   line.s("heap_calls=").u(vse::board::heapCalls()).print();
   if (vse::board::hasTimer()) {
     const double per_tick = nop_ticks > 0 ? 40001.0 / nop_ticks : 0.0;
     line.s("stack_used_bytes=").u(vse::board::stackUsed()).print();
-    line.s("instructions_per_tick=").f(per_tick, 2).s(" instructions_per_step=")
+    line.s("instructions_per_tick=")
+        .f(per_tick, 2)
+        .s(" instructions_per_step=")
         .f(per_tick * static_cast<double>(g_step_ticks) / c.steps, 0)
         .s(" instructions_per_loop_iteration=")
-        .f(per_tick * static_cast<double>(loop_ticks) / c.steps, 0).print();
+        .f(per_tick * static_cast<double>(loop_ticks) / c.steps, 0)
+        .print();
   }
-  return c.steps == static_cast<std::uint32_t>(kSteps) && c.balanced() &&
-         c.rejectedTotal() == 0 && vse::board::heapCalls() == 0;
+  return c.steps == static_cast<std::uint32_t>(kSteps) && c.balanced() && c.rejectedTotal() == 0 &&
+         vse::board::heapCalls() == 0;
 }
 
 }  // namespace

@@ -51,7 +51,9 @@ void init() {
   reg(0xE000E018) = 0u;           // SYST_CVR
   reg(0xE000E010) = 0x5u;         // SYST_CSR: ENABLE | CLKSOURCE
 }
-void write(const char* text) { semihost(0x04, text); }  // SYS_WRITE0
+void write(const char* text) {
+  semihost(0x04, text);
+}  // SYS_WRITE0
 void exit(int code) {
   const std::uint32_t args[2] = {0x20026u, static_cast<std::uint32_t>(code)};  // ApplicationExit
   semihost(0x20, args);                                                        // SYS_EXIT_EXTENDED
@@ -59,15 +61,21 @@ void exit(int code) {
   }
 }
 // SysTick counts down; this counts up, modulo 2^24.
-std::uint32_t ticks() { return (0x00FFFFFFu - reg(0xE000E018)) & 0x00FFFFFFu; }
-bool hasTimer() { return true; }
+std::uint32_t ticks() {
+  return (0x00FFFFFFu - reg(0xE000E018)) & 0x00FFFFFFu;
+}
+bool hasTimer() {
+  return true;
+}
 std::uint32_t stackUsed() {
   const std::uint32_t* p = &_stack_bottom;
   while (p < &_stack_top && *p == kStackPaint) ++p;
   return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&_stack_top) -
                                     reinterpret_cast<std::uintptr_t>(p));
 }
-std::uint32_t heapCalls() { return g_heap_calls; }
+std::uint32_t heapCalls() {
+  return g_heap_calls;
+}
 const char* name() {
 #if defined(__ARM_ARCH_7EM__) && defined(__ARM_FP) && (__ARM_FP & 8)
   return "Cortex-M7 (fpv5-d16), QEMU mps2-an500";
@@ -80,22 +88,52 @@ const char* name() {
 
 // No heap on this target.
 extern "C" {
-void* malloc(std::size_t) { heapUsed("malloc"); }
-void* calloc(std::size_t, std::size_t) { heapUsed("calloc"); }
-void* realloc(void*, std::size_t) { heapUsed("realloc"); }
-void free(void*) { heapUsed("free"); }
-void* _malloc_r(void*, std::size_t) { heapUsed("_malloc_r"); }
-void* _calloc_r(void*, std::size_t, std::size_t) { heapUsed("_calloc_r"); }
-void* _realloc_r(void*, void*, std::size_t) { heapUsed("_realloc_r"); }
-void _free_r(void*, void*) { heapUsed("_free_r"); }
-void* _sbrk(std::ptrdiff_t) { heapUsed("_sbrk"); }
+void* malloc(std::size_t) {
+  heapUsed("malloc");
 }
-void* operator new(std::size_t) { heapUsed("operator new"); }
-void* operator new[](std::size_t) { heapUsed("operator new[]"); }
-void operator delete(void*) noexcept { heapUsed("operator delete"); }
-void operator delete[](void*) noexcept { heapUsed("operator delete[]"); }
-void operator delete(void*, std::size_t) noexcept { heapUsed("operator delete"); }
-void operator delete[](void*, std::size_t) noexcept { heapUsed("operator delete[]"); }
+void* calloc(std::size_t, std::size_t) {
+  heapUsed("calloc");
+}
+void* realloc(void*, std::size_t) {
+  heapUsed("realloc");
+}
+void free(void*) {
+  heapUsed("free");
+}
+void* _malloc_r(void*, std::size_t) {
+  heapUsed("_malloc_r");
+}
+void* _calloc_r(void*, std::size_t, std::size_t) {
+  heapUsed("_calloc_r");
+}
+void* _realloc_r(void*, void*, std::size_t) {
+  heapUsed("_realloc_r");
+}
+void _free_r(void*, void*) {
+  heapUsed("_free_r");
+}
+void* _sbrk(std::ptrdiff_t) {
+  heapUsed("_sbrk");
+}
+}
+void* operator new(std::size_t) {
+  heapUsed("operator new");
+}
+void* operator new[](std::size_t) {
+  heapUsed("operator new[]");
+}
+void operator delete(void*) noexcept {
+  heapUsed("operator delete");
+}
+void operator delete[](void*) noexcept {
+  heapUsed("operator delete[]");
+}
+void operator delete(void*, std::size_t) noexcept {
+  heapUsed("operator delete");
+}
+void operator delete[](void*, std::size_t) noexcept {
+  heapUsed("operator delete[]");
+}
 
 extern "C" void Reset_Handler() {
   // Paint the stack below the reset handler's own frame, then the C runtime's start.

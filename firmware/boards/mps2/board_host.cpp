@@ -7,15 +7,27 @@
 namespace vse::board {
 
 void init() {}
-void write(const char* text) { std::fputs(text, stdout); }
+void write(const char* text) {
+  std::fputs(text, stdout);
+}
 void exit(int code) {
   std::fflush(stdout);
   std::exit(code);
 }
-std::uint32_t ticks() { return 0; }
-bool hasTimer() { return false; }
-std::uint32_t stackUsed() { return 0; }
-std::uint32_t heapCalls() { return 0; }
-const char* name() { return "host"; }
+std::uint32_t ticks() {
+  return 0;
+}
+bool hasTimer() {
+  return false;
+}
+std::uint32_t stackUsed() {
+  return 0;
+}
+std::uint32_t heapCalls() {
+  return 0;
+}
+const char* name() {
+  return "host";
+}
 
 }  // namespace vse::board
