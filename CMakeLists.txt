@@ -31,7 +31,7 @@ target_compile_options(vse_warnings INTERFACE
 # No fused multiply-add contraction: the host, the Linux ECUs and the microcontrollers then
 # compute the same expressions the same way, and a software-in-the-loop run on the host predicts
 # the ECU's output (docs/targets.md: with contraction the float MLP-RAEKF's sideslip RMSE moved
-# 16 % between x86-64 and ARM; without, 7e-4). It costs the Cortex-M4F 6 % more instructions.
+# 16 % between x86-64 and ARM; without, 7e-4). It costs the Cortex-M4F 7 % more instructions.
 add_compile_options(-ffp-contract=off)
 
 if(VSE_SANITIZERS)

@@ -175,9 +175,10 @@ class FirmwareLoop {
   }
 
   // A measurement cannot be known better than its signal's resolution: the R floor of each row
-  // is at least the quantisation noise variance LSB^2 / 12 of the signals it is made of (the
-  // RAV4's yaw rate comes in 0.244 deg/s steps; without this, adaptation drives its R below what
-  // the sensor can resolve and the gate then rejects every step of one LSB).
+  // is at least the quantisation noise variance LSB^2 / 12 of its signal (for a sum of signals,
+  // the sum of the terms' steps: an upper bound). The RAV4's yaw rate comes in 0.244 deg/s
+  // steps; without this, adaptation drives its R below what the sensor can resolve and the gate
+  // then rejects steps of one LSB.
   static estimator::FilterConfig withQuantisationFloors(estimator::FilterConfig c,
                                                         const InputProtocol& p) {
     const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
