@@ -38,8 +38,8 @@ target_link_libraries(vse_app INTERFACE vse_estimator vse_protocol vse_hal)
 # Vehicle profiles: a car's own DBC and how its signals feed the estimator, read at start-up
 # (host and Linux ECU; it allocates, the loop it configures does not).
 if(NOT VSE_BARE_METAL)
-  add_library(vse_profile STATIC profile/src/dbc_file.cpp profile/src/vehicle_profile.cpp)
-  target_include_directories(vse_profile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/profile/include)
+  add_library(vse_profile STATIC app/profile/src/dbc_file.cpp app/profile/src/vehicle_profile.cpp)
+  target_include_directories(vse_profile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app/profile/include)
   target_link_libraries(vse_profile PUBLIC vse_app vse_model PRIVATE vse_warnings)
 endif()
 

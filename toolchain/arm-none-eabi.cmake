@@ -1,6 +1,6 @@
 # Shared by the bare-metal toolchain files (VSE_CPU_FLAGS, VSE_QEMU_MACHINE set before): Debian's
 # gcc-arm-none-eabi with libstdc++-arm-none-eabi-newlib (newlib-nano); no exceptions, no RTTI,
-# no heap (firmware/boards/mps2/board_mps2.cpp traps any allocation). QEMU's MPS2 machine runs
+# no heap (firmware/app/boards/mps2/board_mps2.cpp traps any allocation). QEMU's MPS2 machine runs
 # what it builds, with -icount shift=0 so that its timers count executed instructions.
 set(CMAKE_SYSTEM_NAME Generic)
 set(CMAKE_SYSTEM_PROCESSOR arm)

@@ -2,7 +2,7 @@
 """Flash, RAM and stack of every demonstration image of a bare-metal build, and the figures the
 QEMU runs printed (instructions per step and per loop iteration).
 
-  size_report.py BUILD_DIR/firmware/boards/mps2 --machine mps2-an386 [--budget budget.txt]
+  size_report.py BUILD_DIR/firmware/app/boards/mps2 --machine mps2-an386 [--budget budget.txt]
                  [--markdown OUT.md] [--write-budget budget.txt]
 
 Flash is what the estimator with its firmware loop and the board support take: .text, .rodata,

@@ -80,7 +80,7 @@ foreach(scalar IN LISTS scalars)
 endforeach()
 
 # Flash, RAM and stack of every image against the budget (measured values plus the margin that
-# firmware/boards/mps2/budget.txt states); the table of docs/targets.md comes from the same script.
+# firmware/app/boards/mps2/budget.txt states); the table of docs/targets.md comes from the same script.
 add_test(NAME memory_budget
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/size_report.py ${CMAKE_CURRENT_BINARY_DIR}
     --machine ${VSE_QEMU_MACHINE} --budget ${CMAKE_CURRENT_SOURCE_DIR}/budget.txt)
