@@ -60,13 +60,8 @@ constexpr QuantitySpec kQuantities[] = {
     {"speed", Quantity::kSpeed, "a speed", kSpeedUnits, 3},
 };
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
+// The same line syntax as a vehicle file (its [vehicle] section is one).
+using model::detail::trim;
 
 bool toNumber(std::string_view s, double& v) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
