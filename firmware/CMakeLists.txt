@@ -1,14 +1,11 @@
-# The estimator core: header-only, heap-free, exception-free, I/O-free.
-add_library(vse_estimator INTERFACE)
+# The estimator core: heap-free, exception-free, I/O-free templates. The study's twelve
+# instances (six techniques, float and double) are compiled once here, with -fno-exceptions
+# -fno-rtti as an ECU builds them; techniques.hpp declares them extern.
+add_library(vse_estimator STATIC src/instances.cpp)
 add_library(vse::estimator ALIAS vse_estimator)
-target_include_directories(vse_estimator INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vse_estimator INTERFACE vse_model)
-
-# Instantiates every technique in float and double with -fno-exceptions -fno-rtti, so the core
-# is checked to build the way an ECU builds it.
-add_library(vse_estimator_instances STATIC src/instances.cpp)
-target_link_libraries(vse_estimator_instances PUBLIC vse_estimator PRIVATE vse_warnings)
-target_compile_options(vse_estimator_instances PRIVATE -fno-exceptions -fno-rtti)
+target_include_directories(vse_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vse_estimator PUBLIC vse_model PRIVATE vse_warnings)
+target_compile_options(vse_estimator PRIVATE -fno-exceptions -fno-rtti)
 
 # The CAN protocol: the DBC is the single source of truth; the generator turns it into constexpr
 # tables at build time (Python standard library only).

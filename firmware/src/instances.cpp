@@ -1,5 +1,6 @@
-// Explicit instantiation of all six techniques in both scalar types, built with
-// -fno-exceptions -fno-rtti (see CMakeLists.txt): the core must compile as an ECU builds it.
+// Explicit instantiation of all six techniques in both scalar types (declared extern in
+// techniques.hpp), built with -fno-exceptions -fno-rtti (see CMakeLists.txt): the core must
+// compile as an ECU builds it.
 #include "vse/estimator/techniques.hpp"
 
 namespace vse::estimator {

@@ -61,7 +61,8 @@ foreach(scalar IN LISTS scalars)
       add_executable(${image} demo.cpp board_mps2.cpp)
       set_target_properties(${image} PROPERTIES SUFFIX .elf)
       target_compile_definitions(${image} PRIVATE VSE_DEMO_TECHNIQUE=${index}
-                                                  VSE_DEMO_SCALAR=${scalar})
+                                                  VSE_DEMO_SCALAR=${scalar}
+                                                  VSE_ESTIMATOR_IMPLICIT_INSTANCES)
       target_compile_options(${image} PRIVATE -${opt} -g)
       target_link_libraries(${image} PRIVATE vse_demo vse_warnings)
       target_link_options(${image} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld

@@ -25,6 +25,25 @@ using CmRaukf = Ukf<T, model::SingleTrackModel, CovarianceMatching>;  // techniq
 template <typename T>
 using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // technique IV
 
+// The twelve instances are compiled once, in vse_estimator (src/instances.cpp, with
+// -fno-exceptions -fno-rtti as an ECU builds them), rather than in every file that steps a
+// filter. A translation unit that wants its own copies (a bare-metal image built at its own
+// optimisation level) defines VSE_ESTIMATOR_IMPLICIT_INSTANCES.
+#ifndef VSE_ESTIMATOR_IMPLICIT_INSTANCES
+extern template class Ekf<float, model::SingleTrackModel, FixedNoise>;
+extern template class Ekf<float, model::SingleTrackModel, CovarianceMatching>;
+extern template class Ekf<float, model::SingleTrackModel, MaximumLikelihood>;
+extern template class Ukf<float, model::SingleTrackModel, FixedNoise>;
+extern template class Ukf<float, model::SingleTrackModel, CovarianceMatching>;
+extern template class Ukf<float, model::SingleTrackModel, MaximumLikelihood>;
+extern template class Ekf<double, model::SingleTrackModel, FixedNoise>;
+extern template class Ekf<double, model::SingleTrackModel, CovarianceMatching>;
+extern template class Ekf<double, model::SingleTrackModel, MaximumLikelihood>;
+extern template class Ukf<double, model::SingleTrackModel, FixedNoise>;
+extern template class Ukf<double, model::SingleTrackModel, CovarianceMatching>;
+extern template class Ukf<double, model::SingleTrackModel, MaximumLikelihood>;
+#endif
+
 enum class FilterKind : std::uint8_t { kEkf = 0, kUkf = 1 };
 enum class AdaptKind : std::uint8_t { kNone = 0, kCm = 1, kMlp = 2 };
 

@@ -55,75 +55,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   T weightCovariance0() const { return wc0_; }
   T weight() const { return wi_; }
 
-  const Status& step(const Input& u, const Measurement& y) {
-    const auto ctx = this->beginStep(u);
-
-    // Sigma points of the posterior (eq 33, 37), propagated through f (eq 38).
-    StateMatrix L;
-    if (!factorCovariance(L, y)) return this->status_;
-    StateVector chi[kSigmaPoints];
-    chi[0] = propagate(ctx, this->x_);
-    for (int i = 0; i < N; ++i) {
-      chi[1 + i] = propagate(ctx, this->x_ + gamma_ * L.col(i));
-      chi[1 + N + i] = propagate(ctx, this->x_ - gamma_ * L.col(i));
-    }
-    // Eq 39-40.
-    StateVector mean_dev = StateVector::Zero();
-    for (int i = 1; i < kSigmaPoints; ++i) mean_dev += wi_ * (chi[i] - chi[0]);
-    const StateVector x_pred = chi[0] + mean_dev;
-    StateMatrix P = wc0_ * mean_dev * mean_dev.transpose();
-    for (int i = 1; i < kSigmaPoints; ++i) {
-      const StateVector d = chi[i] - x_pred;
-      P += wi_ * d * d.transpose();
-    }
-    this->x_ = x_pred;
-    this->P_ = P + this->Q_;
-    symmetrize(this->P_);
-
-    const std::uint8_t available = this->availableMask(y);
-    if (available != 0) {
-      // Redraw around the prediction, so the update sees Q; through h (eq 41).
-      if (!factorCovariance(L, y)) return this->status_;
-      StateVector sigma[kSigmaPoints];
-      MeasurementVector gam[kSigmaPoints];
-      sigma[0] = this->x_;
-      for (int i = 0; i < N; ++i) {
-        sigma[1 + i] = this->x_ + gamma_ * L.col(i);
-        sigma[1 + N + i] = this->x_ - gamma_ * L.col(i);
-      }
-      for (int i = 0; i < kSigmaPoints; ++i) {
-        gam[i] = this->model_.measure(ctx, this->toSI(sigma[i]));
-      }
-      // Eq 42-44.
-      MeasurementVector y_dev = MeasurementVector::Zero();
-      for (int i = 1; i < kSigmaPoints; ++i) y_dev += wi_ * (gam[i] - gam[0]);
-      const MeasurementVector y_pred = gam[0] + y_dev;
-      MeasurementMatrix S = wc0_ * y_dev * y_dev.transpose() + this->R_;
-      GainMatrix Pxy = GainMatrix::Zero();  // the central point adds nothing: sigma[0] = x-
-      for (int i = 1; i < kSigmaPoints; ++i) {
-        const MeasurementVector dy = gam[i] - y_pred;
-        S += wi_ * dy * dy.transpose();
-        Pxy += wi_ * (sigma[i] - this->x_) * dy.transpose();
-      }
-      const MeasurementVector e = y.value - y_pred;
-      const GateResult g = this->gate(e, S, available);
-      if (g.mask != 0) {
-        for (int i = 0; i < M; ++i) {
-          if (((g.mask >> i) & 1u) == 0) Pxy.col(i).setZero();
-        }
-        // Eq 45: K = Pxy S^-1, as K' = S^-1 Pxy'.
-        Eigen::Matrix<T, M, N> Kt = Pxy.transpose();
-        choleskySolve(g.L, Kt);
-        const GainMatrix K = Kt.transpose();
-        this->x_ += K * g.e;  // eq 46
-        josephUpdate(K, Pxy, g, L);
-        symmetrize(this->P_);
-        adaptAfterUpdate(g, K, L);
-      }
-    }
-    this->finishStep(y);
-    return this->status_;
-  }
+  const Status& step(const Input& u, const Measurement& y);
 
  private:
   StateVector propagate(const typename Model::Context& ctx, const StateVector& z) const {
@@ -187,5 +119,78 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
 
   T wm0_ = T(0), wc0_ = T(2), wi_ = T(0.1), gamma_ = T(2.2360679774997896964);
 };
+
+// Defined outside the class so that techniques.hpp can declare the study's instances extern:
+// consumers then link vse_estimator_instances instead of compiling each filter again.
+template <typename T, template <typename> class ModelT, template <typename, int, int> class AdaptT>
+auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
+  const auto ctx = this->beginStep(u);
+
+  // Sigma points of the posterior (eq 33, 37), propagated through f (eq 38).
+  StateMatrix L;
+  if (!factorCovariance(L, y)) return this->status_;
+  StateVector chi[kSigmaPoints];
+  chi[0] = propagate(ctx, this->x_);
+  for (int i = 0; i < N; ++i) {
+    chi[1 + i] = propagate(ctx, this->x_ + gamma_ * L.col(i));
+    chi[1 + N + i] = propagate(ctx, this->x_ - gamma_ * L.col(i));
+  }
+  // Eq 39-40.
+  StateVector mean_dev = StateVector::Zero();
+  for (int i = 1; i < kSigmaPoints; ++i) mean_dev += wi_ * (chi[i] - chi[0]);
+  const StateVector x_pred = chi[0] + mean_dev;
+  StateMatrix P = wc0_ * mean_dev * mean_dev.transpose();
+  for (int i = 1; i < kSigmaPoints; ++i) {
+    const StateVector d = chi[i] - x_pred;
+    P += wi_ * d * d.transpose();
+  }
+  this->x_ = x_pred;
+  this->P_ = P + this->Q_;
+  symmetrize(this->P_);
+
+  const std::uint8_t available = this->availableMask(y);
+  if (available != 0) {
+    // Redraw around the prediction, so the update sees Q; through h (eq 41).
+    if (!factorCovariance(L, y)) return this->status_;
+    StateVector sigma[kSigmaPoints];
+    MeasurementVector gam[kSigmaPoints];
+    sigma[0] = this->x_;
+    for (int i = 0; i < N; ++i) {
+      sigma[1 + i] = this->x_ + gamma_ * L.col(i);
+      sigma[1 + N + i] = this->x_ - gamma_ * L.col(i);
+    }
+    for (int i = 0; i < kSigmaPoints; ++i) {
+      gam[i] = this->model_.measure(ctx, this->toSI(sigma[i]));
+    }
+    // Eq 42-44.
+    MeasurementVector y_dev = MeasurementVector::Zero();
+    for (int i = 1; i < kSigmaPoints; ++i) y_dev += wi_ * (gam[i] - gam[0]);
+    const MeasurementVector y_pred = gam[0] + y_dev;
+    MeasurementMatrix S = wc0_ * y_dev * y_dev.transpose() + this->R_;
+    GainMatrix Pxy = GainMatrix::Zero();  // the central point adds nothing: sigma[0] = x-
+    for (int i = 1; i < kSigmaPoints; ++i) {
+      const MeasurementVector dy = gam[i] - y_pred;
+      S += wi_ * dy * dy.transpose();
+      Pxy += wi_ * (sigma[i] - this->x_) * dy.transpose();
+    }
+    const MeasurementVector e = y.value - y_pred;
+    const GateResult g = this->gate(e, S, available);
+    if (g.mask != 0) {
+      for (int i = 0; i < M; ++i) {
+        if (((g.mask >> i) & 1u) == 0) Pxy.col(i).setZero();
+      }
+      // Eq 45: K = Pxy S^-1, as K' = S^-1 Pxy'.
+      Eigen::Matrix<T, M, N> Kt = Pxy.transpose();
+      choleskySolve(g.L, Kt);
+      const GainMatrix K = Kt.transpose();
+      this->x_ += K * g.e;  // eq 46
+      josephUpdate(K, Pxy, g, L);
+      symmetrize(this->P_);
+      adaptAfterUpdate(g, K, L);
+    }
+  }
+  this->finishStep(y);
+  return this->status_;
+}
 
 }  // namespace vse::estimator
