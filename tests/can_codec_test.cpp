@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "vse/can/codec.hpp"
 #include "vse/can/e2e.hpp"
+#include "vse/can/static_encode.hpp"
 #include "vse/protocol/vse_protocol.hpp"
 
 namespace {
@@ -52,6 +54,53 @@ TEST(CanCodec, EverySignalOfTheDbcRoundTripsAtItsExtremesAndMidpoint) {
     }
   }
   EXPECT_GT(checked, 100);
+}
+
+// The compile-time encoder of the firmware's output frames gives the generic codec's bytes and
+// flags for every signal: in range, between raw steps, at and beyond the limits, NaN and Inf.
+template <const vse::can::MessageDef& M, std::uint8_t S>
+int checkStaticEncoding() {
+  const SignalDef& s = M.signal(S);
+  const double lo = s.hasRange() ? s.minimum : static_cast<double>(vse::can::rawMin(s));
+  const double hi = s.hasRange() ? s.maximum : static_cast<double>(vse::can::rawMax(s));
+  const double inf = std::numeric_limits<double>::infinity();
+  int checked = 0;
+  for (double v : {lo, hi, 0.5 * (lo + hi), lo + 0.5 * s.factor, lo + 1.5 * s.factor,
+                   hi - 0.49 * s.factor, lo - 1.0, hi + 1.0, -1e30, 1e30, inf, -inf,
+                   std::numeric_limits<double>::quiet_NaN(), 0.0, -0.0}) {
+    std::uint8_t generic[8] = {};
+    const std::uint8_t generic_flags = vse::can::encode(generic, s, v);
+    vse::can::PayloadWord w;
+    const std::uint8_t flags = w.put<M, S>(v);
+    std::uint8_t packed[8];
+    w.store(packed);
+    EXPECT_EQ(flags, generic_flags) << M.name << "." << s.name << " = " << v;
+    for (int b = 0; b < 8; ++b) EXPECT_EQ(packed[b], generic[b]) << M.name << "." << s.name;
+    ++checked;
+  }
+  return checked;
+}
+
+template <const vse::can::MessageDef& M, std::size_t... I>
+int checkStaticEncodingOfMessage(std::index_sequence<I...>) {
+  return (checkStaticEncoding<M, static_cast<std::uint8_t>(I)>() + ...);
+}
+
+template <const vse::can::MessageDef& M>
+int checkStaticEncodingOfMessage() {
+  return checkStaticEncodingOfMessage<M>(std::make_index_sequence<M.signal_count>{});
+}
+
+TEST(CanCodec, CompileTimeEncodingOfTheOutputFramesMatchesTheGenericCodec) {
+  namespace p = vse::protocol;
+  int checked = 0;
+  checked += checkStaticEncodingOfMessage<p::kVseVelocity>();
+  checked += checkStaticEncodingOfMessage<p::kVseYawForce>();
+  checked += checkStaticEncodingOfMessage<p::kVseSigma>();
+  checked += checkStaticEncodingOfMessage<p::kVseStatus>();
+  checked += checkStaticEncodingOfMessage<p::kVseDiag>();
+  checked += checkStaticEncodingOfMessage<p::kVseOffsets>();
+  EXPECT_GT(checked, 300);
 }
 
 TEST(CanCodec, IntelLayoutMatchesAHandComputedFrame) {

@@ -9,6 +9,7 @@
 #include "vse/app/sensor_offsets.hpp"
 #include "vse/can/codec.hpp"
 #include "vse/can/e2e.hpp"
+#include "vse/can/static_encode.hpp"
 #include "vse/hal/can_bus.hpp"
 #include "vse/protocol/vse_protocol.hpp"
 
@@ -52,43 +53,61 @@ class OutputEncoder {
                       hal::CanFrame (&out)[kOutputFrames]) {
     namespace p = vse::protocol;
     std::uint8_t flags = 0;
-    start(out[0], p::kVseVelocity);
-    flags |= put(out[0], p::kVseVelocity, p::vse_velocity::kVx, e.vx);
-    flags |= put(out[0], p::kVseVelocity, p::vse_velocity::kVy, e.vy);
-    flags |= put(out[0], p::kVseVelocity, p::vse_velocity::kSideslip, e.sideslip);
-
-    start(out[1], p::kVseYawForce);
-    flags |= put(out[1], p::kVseYawForce, p::vse_yaw_force::kYawRate, e.yaw_rate);
-    flags |= put(out[1], p::kVseYawForce, p::vse_yaw_force::kFrontForce, e.fxf);
-    flags |= put(out[1], p::kVseYawForce, p::vse_yaw_force::kRearForce, e.fxr);
-
-    start(out[2], p::kVseSigma);
-    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kSideslipSigma, e.sd_sideslip);
-    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kYawRateSigma, e.sd_yaw_rate);
-    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kVxSigma, e.sd_vx);
-    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kVySigma, e.sd_vy);
-    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kFrontForceSigma, e.sd_fxf);
-    flags |= put(out[2], p::kVseSigma, p::vse_sigma::kRearForceSigma, e.sd_fxr);
+    {
+      namespace s = p::vse_velocity;
+      can::PayloadWord w;
+      flags |= w.put<p::kVseVelocity, s::kVx>(e.vx);
+      flags |= w.put<p::kVseVelocity, s::kVy>(e.vy);
+      flags |= w.put<p::kVseVelocity, s::kSideslip>(e.sideslip);
+      finish(out[0], p::kVseVelocity, w);
+    }
+    {
+      namespace s = p::vse_yaw_force;
+      can::PayloadWord w;
+      flags |= w.put<p::kVseYawForce, s::kYawRate>(e.yaw_rate);
+      flags |= w.put<p::kVseYawForce, s::kFrontForce>(e.fxf);
+      flags |= w.put<p::kVseYawForce, s::kRearForce>(e.fxr);
+      finish(out[1], p::kVseYawForce, w);
+    }
+    {
+      namespace s = p::vse_sigma;
+      can::PayloadWord w;
+      flags |= w.put<p::kVseSigma, s::kSideslipSigma>(e.sd_sideslip);
+      flags |= w.put<p::kVseSigma, s::kYawRateSigma>(e.sd_yaw_rate);
+      flags |= w.put<p::kVseSigma, s::kVxSigma>(e.sd_vx);
+      flags |= w.put<p::kVseSigma, s::kVySigma>(e.sd_vy);
+      flags |= w.put<p::kVseSigma, s::kFrontForceSigma>(e.sd_fxf);
+      flags |= w.put<p::kVseSigma, s::kRearForceSigma>(e.sd_fxr);
+      finish(out[2], p::kVseSigma, w);
+    }
 
     std::uint8_t validity = e.validity;
     if (flags != 0) validity |= kValidOutputClamped;
     if (bus.state == hal::BusState::kUp) validity |= kValidBusOk;
-    start(out[3], p::kVseStatus);
-    put(out[3], p::kVseStatus, p::vse_status::kTechnique, e.technique);
-    put(out[3], p::kVseStatus, p::vse_status::kValidity, validity);
-    put(out[3], p::kVseStatus, p::vse_status::kUpdateMode, static_cast<double>(e.mode));
-    put(out[3], p::kVseStatus, p::vse_status::kNisDof, e.nis_dof);
-    put(out[3], p::kVseStatus, p::vse_status::kFaults, e.faults & 0xFFFFu);
-    put(out[3], p::kVseStatus, p::vse_status::kNis, e.nis);  // saturates at 25.5
-    put(out[3], p::kVseStatus, p::vse_status::kResetCount, e.reset_count % 256u);
-    put(out[3], p::kVseStatus, p::vse_status::kOffsetState, static_cast<double>(e.offset_state));
+    {
+      namespace s = p::vse_status;
+      can::PayloadWord w;
+      w.put<p::kVseStatus, s::kTechnique>(e.technique);
+      w.put<p::kVseStatus, s::kValidity>(validity);
+      w.put<p::kVseStatus, s::kUpdateMode>(static_cast<double>(e.mode));
+      w.put<p::kVseStatus, s::kNisDof>(e.nis_dof);
+      w.put<p::kVseStatus, s::kFaults>(e.faults & 0xFFFFu);
+      w.put<p::kVseStatus, s::kNis>(e.nis);  // saturates at 25.5
+      w.put<p::kVseStatus, s::kResetCount>(e.reset_count % 256u);
+      w.put<p::kVseStatus, s::kOffsetState>(static_cast<double>(e.offset_state));
+      finish(out[3], p::kVseStatus, w);
+    }
 
     encodeDiag(out[4], c, bus);
 
-    start(out[5], p::kVseOffsets);
-    put(out[5], p::kVseOffsets, p::vse_offsets::kYawRateOffset, e.yaw_rate_offset);
-    put(out[5], p::kVseOffsets, p::vse_offsets::kLateralAccelOffset, e.lateral_accel_offset);
-    put(out[5], p::kVseOffsets, p::vse_offsets::kOffsetSamples, e.offset_samples);
+    {
+      namespace s = p::vse_offsets;
+      can::PayloadWord w;
+      w.put<p::kVseOffsets, s::kYawRateOffset>(e.yaw_rate_offset);
+      w.put<p::kVseOffsets, s::kLateralAccelOffset>(e.lateral_accel_offset);
+      w.put<p::kVseOffsets, s::kOffsetSamples>(e.offset_samples);
+      finish(out[5], p::kVseOffsets, w);
+    }
     for (int i = 0; i < kOutputFrames; ++i) senders_[i].protect(kDefs[i]->data_id, out[i].data, 8);
     return validity;
   }
@@ -103,9 +122,13 @@ class OutputEncoder {
     f.id = m.id;
     f.len = m.dlc;
   }
-  static std::uint8_t put(hal::CanFrame& f, const can::MessageDef& m, std::uint8_t signal,
-                          double value) {
-    return can::encode(f.data, m.signal(signal), value);
+  static void finish(hal::CanFrame& f, const can::MessageDef& m, const can::PayloadWord& w) {
+    start(f, m);
+    w.store(f.data);
+  }
+  // The diagnostic page's signals are chosen at run time: the generic codec.
+  static void put(hal::CanFrame& f, const can::MessageDef& m, std::uint8_t signal, double value) {
+    can::encode(f.data, m.signal(signal), value);
   }
 
   void encodeDiag(hal::CanFrame& f, const FrameCounters& c, const hal::BusStatus& bus) {

@@ -122,26 +122,56 @@ enum EncodeFlag : std::uint8_t {
   kEncodeNotFinite = 1u << 1,  // NaN/Inf: the SNA value was sent (or 0 if the signal has none)
 };
 
+// What encoding needs of a signal, as plain values: a constexpr EncodeLimits (static_encode.hpp)
+// makes every one of them a constant in the inlined toRaw.
+struct EncodeLimits {
+  double factor, offset, minimum, maximum;
+  bool has_range;
+  double raw_min, raw_max;  // as doubles, for the comparison with the rounded value
+  std::int64_t raw_min_int, raw_max_int;
+  bool has_invalid;
+  std::int64_t invalid_raw;
+};
+
+inline constexpr EncodeLimits encodeLimits(const SignalDef& s) {
+  return {s.factor,
+          s.offset,
+          s.minimum,
+          s.maximum,
+          s.hasRange(),
+          static_cast<double>(rawMin(s)),
+          static_cast<double>(rawMax(s)),
+          rawMin(s),
+          rawMax(s),
+          s.has_invalid,
+          s.invalid_raw};
+}
+
+// The raw value a physical value (DBC unit) goes out as: rounded to the nearest raw step,
+// clamped to the range, never the SNA pattern unless the value is not finite. Returns the
+// EncodeFlag bits.
+[[gnu::always_inline]] inline std::uint8_t toRaw(const EncodeLimits& s, double value,
+                                                 std::int64_t& raw) {
+  if (!std::isfinite(value)) {
+    raw = s.has_invalid ? s.invalid_raw : 0;
+    return kEncodeNotFinite;
+  }
+  std::uint8_t flags = kEncodeOk;
+  if (s.has_range && (value < s.minimum || value > s.maximum)) {
+    flags = kEncodeClamped;
+    value = value < s.minimum ? s.minimum : s.maximum;
+  }
+  const double r = std::nearbyint((value - s.offset) / s.factor);
+  if (r < s.raw_min || r > s.raw_max) flags = kEncodeClamped;
+  raw = r < s.raw_min ? s.raw_min_int : (r > s.raw_max ? s.raw_max_int : static_cast<std::int64_t>(r));
+  if (s.has_invalid && raw == s.invalid_raw) raw += raw < 0 ? 1 : -1;
+  return flags;
+}
+
 // Writes the physical value (DBC unit) into the frame, rounded to the nearest raw step.
 inline std::uint8_t encode(std::uint8_t* data, const SignalDef& s, double value) {
-  std::uint8_t flags = kEncodeOk;
   std::int64_t raw = 0;
-  if (!std::isfinite(value)) {
-    flags = kEncodeNotFinite;
-    raw = s.has_invalid ? s.invalid_raw : 0;
-  } else {
-    if (s.hasRange() && (value < s.minimum || value > s.maximum)) {
-      flags = kEncodeClamped;
-      value = value < s.minimum ? s.minimum : s.maximum;
-    }
-    const double r = std::nearbyint((value - s.offset) / s.factor);
-    const auto lo = static_cast<double>(rawMin(s));
-    const auto hi = static_cast<double>(rawMax(s));
-    if (r < lo || r > hi) flags = kEncodeClamped;
-    raw = r < lo ? rawMin(s) : (r > hi ? rawMax(s) : static_cast<std::int64_t>(r));
-    // A valid value never goes out as the SNA pattern.
-    if (s.has_invalid && raw == s.invalid_raw) raw += raw < 0 ? 1 : -1;
-  }
+  const std::uint8_t flags = toRaw(encodeLimits(s), value, raw);
   insertRaw(data, s, static_cast<std::uint64_t>(raw) & detail::mask(s.length));
   return flags;
 }

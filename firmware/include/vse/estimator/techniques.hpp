@@ -25,23 +25,30 @@ using CmRaukf = Ukf<T, model::SingleTrackModel, CovarianceMatching>;  // techniq
 template <typename T>
 using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // technique IV
 
-// The twelve instances are compiled once, in vse_estimator (src/instances.cpp, with
+// The twelve filters' steps are compiled once, in vse_estimator (src/instances.cpp, with
 // -fno-exceptions -fno-rtti as an ECU builds them), rather than in every file that steps a
-// filter. A translation unit that wants its own copies (a bare-metal image built at its own
+// filter. Only step() is instantiated there: instantiating whole classes makes every private
+// helper an out-of-line function, and GCC then inlines fewer of them (the UKF step costs 10 %
+// more). A translation unit that wants its own copies (a bare-metal image built at its own
 // optimisation level) defines VSE_ESTIMATOR_IMPLICIT_INSTANCES.
+#define VSE_ESTIMATOR_STEP(FilterT, ScalarT, AdaptT)                              \
+  template const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Status&      \
+  FilterT<ScalarT, model::SingleTrackModel, AdaptT>::step(                       \
+      const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Input&,           \
+      const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Measurement&)
 #ifndef VSE_ESTIMATOR_IMPLICIT_INSTANCES
-extern template class Ekf<float, model::SingleTrackModel, FixedNoise>;
-extern template class Ekf<float, model::SingleTrackModel, CovarianceMatching>;
-extern template class Ekf<float, model::SingleTrackModel, MaximumLikelihood>;
-extern template class Ukf<float, model::SingleTrackModel, FixedNoise>;
-extern template class Ukf<float, model::SingleTrackModel, CovarianceMatching>;
-extern template class Ukf<float, model::SingleTrackModel, MaximumLikelihood>;
-extern template class Ekf<double, model::SingleTrackModel, FixedNoise>;
-extern template class Ekf<double, model::SingleTrackModel, CovarianceMatching>;
-extern template class Ekf<double, model::SingleTrackModel, MaximumLikelihood>;
-extern template class Ukf<double, model::SingleTrackModel, FixedNoise>;
-extern template class Ukf<double, model::SingleTrackModel, CovarianceMatching>;
-extern template class Ukf<double, model::SingleTrackModel, MaximumLikelihood>;
+extern VSE_ESTIMATOR_STEP(Ekf, float, FixedNoise);
+extern VSE_ESTIMATOR_STEP(Ekf, float, CovarianceMatching);
+extern VSE_ESTIMATOR_STEP(Ekf, float, MaximumLikelihood);
+extern VSE_ESTIMATOR_STEP(Ukf, float, FixedNoise);
+extern VSE_ESTIMATOR_STEP(Ukf, float, CovarianceMatching);
+extern VSE_ESTIMATOR_STEP(Ukf, float, MaximumLikelihood);
+extern VSE_ESTIMATOR_STEP(Ekf, double, FixedNoise);
+extern VSE_ESTIMATOR_STEP(Ekf, double, CovarianceMatching);
+extern VSE_ESTIMATOR_STEP(Ekf, double, MaximumLikelihood);
+extern VSE_ESTIMATOR_STEP(Ukf, double, FixedNoise);
+extern VSE_ESTIMATOR_STEP(Ukf, double, CovarianceMatching);
+extern VSE_ESTIMATOR_STEP(Ukf, double, MaximumLikelihood);
 #endif
 
 enum class FilterKind : std::uint8_t { kEkf = 0, kUkf = 1 };

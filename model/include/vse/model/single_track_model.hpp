@@ -125,13 +125,15 @@ class SingleTrackModel {
   }
 
   // Lateral tire forces of the dynamic mode (eq 10-12, slip angles to first order in 1/Vx)
-  // and their gradients with respect to [Vx, Vy, r].
+  // and their gradients with respect to [Vx, Vy, r]. Always inlined: f and h need only the
+  // forces, and the gradients they do not use then cost nothing (left to the compiler's
+  // heuristics, the UKF's eleven sigma points paid for them in some builds and not in others).
   struct LateralForces {
     T fyf, fyr;
     T dfyf[3], dfyr[3];
   };
 
-  LateralForces lateralForces(const Context& c, const State& x) const {
+  [[gnu::always_inline]] LateralForces lateralForces(const Context& c, const State& x) const {
     const T vx = x(kVx) > v_div_ ? x(kVx) : v_div_;
     const bool vx_active = x(kVx) > v_div_;  // d(max(Vx, v))/dVx
     const T iv = T(1) / vx;
