@@ -163,7 +163,8 @@ inline constexpr EncodeLimits encodeLimits(const SignalDef& s) {
   }
   const double r = std::nearbyint((value - s.offset) / s.factor);
   if (r < s.raw_min || r > s.raw_max) flags = kEncodeClamped;
-  raw = r < s.raw_min ? s.raw_min_int : (r > s.raw_max ? s.raw_max_int : static_cast<std::int64_t>(r));
+  raw = r < s.raw_min ? s.raw_min_int
+                      : (r > s.raw_max ? s.raw_max_int : static_cast<std::int64_t>(r));
   if (s.has_invalid && raw == s.invalid_raw) raw += raw < 0 ? 1 : -1;
   return flags;
 }

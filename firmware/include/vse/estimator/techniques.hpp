@@ -27,14 +27,14 @@ using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // techniq
 
 // The twelve filters' steps are compiled once, in vse_estimator (src/instances.cpp, with
 // -fno-exceptions -fno-rtti as an ECU builds them), rather than in every file that steps a
-// filter. Only step() is instantiated there: instantiating whole classes makes every private
-// helper an out-of-line function, and GCC then inlines fewer of them (the UKF step costs 10 %
-// more). A translation unit that wants its own copies (a bare-metal image built at its own
-// optimisation level) defines VSE_ESTIMATOR_IMPLICIT_INSTANCES.
-#define VSE_ESTIMATOR_STEP(FilterT, ScalarT, AdaptT)                              \
-  template const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Status&      \
-  FilterT<ScalarT, model::SingleTrackModel, AdaptT>::step(                       \
-      const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Input&,           \
+// filter. Only step() is instantiated there: it is what is costly to compile, and the other
+// members are small inline functions better left to each caller. A translation unit that wants its
+// own copies (a bare-metal image built at its own optimisation level) defines
+// VSE_ESTIMATOR_IMPLICIT_INSTANCES.
+#define VSE_ESTIMATOR_STEP(FilterT, ScalarT, AdaptT)                        \
+  template const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Status& \
+  FilterT<ScalarT, model::SingleTrackModel, AdaptT>::step(                  \
+      const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Input&,      \
       const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Measurement&)
 #ifndef VSE_ESTIMATOR_IMPLICIT_INSTANCES
 extern VSE_ESTIMATOR_STEP(Ekf, float, FixedNoise);
