@@ -3,7 +3,7 @@
 # while vse-firmware runs on it with the RAV4 profile, receiving every id (--all-ids), and
 # candump records the estimates. Every frame is accounted for (received or counted as a kernel
 # overflow), the accepted and rejected counts equal the offline replay's, the estimates on the
-# bus are finite, the offset is learned.
+# bus are finite (one per step), the offset is learned.
 BUILD=$1
 source "$(dirname "$0")/common.sh"
 PROFILE="$ROOT/firmware/profiles/toyota-rav4/rav4.profile"
@@ -39,13 +39,21 @@ check "the yaw-rate offset was learned" test "$(counter "$WORK/firmware.txt" off
 check "no estimator reset" test "$(counter "$WORK/firmware.txt" resets)" -eq 0
 
 $DECODE "$WORK/live.log" --message VSE_VELOCITY > "$WORK/velocity.csv"
+# Every cycle's estimate frame is on the bus (the firmware sends six frames a cycle) and finite.
+# How many cycles ran depends on how much CPU the user-mode kernel got (a starved loop skips
+# cycles and counts them, skipped_cycles), so the bus is compared with the firmware's own count,
+# not with a fixed number; 1,000 steps (10 s of the log) is the least that says the run happened.
+sent=$(counter "$WORK/firmware.txt" sent)
+steps=$(counter "$WORK/firmware.txt" steps)
 rc=0
-$PY - "$WORK/velocity.csv" <<'PYEOF' || rc=$?
+$PY - "$WORK/velocity.csv" "$sent" "$steps" <<'PYEOF' || rc=$?
 import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
+cycles, steps = int(sys.argv[2]) // 6, int(sys.argv[3])
 bad = [r for r in rows if any(v == "" or not math.isfinite(float(v)) for v in r.values())]
-print(f"{len(rows)} VSE_VELOCITY frames on the bus, {len(bad)} with a value not available")
-sys.exit(0 if len(rows) > 5000 and not bad else 1)
+print(f"{len(rows)} VSE_VELOCITY frames on the bus for {cycles} cycles ({steps} steps), "
+      f"{len(bad)} with a value not available")
+sys.exit(0 if len(rows) == cycles and steps >= 1000 and not bad else 1)
 PYEOF
 check "estimates on the bus finite throughout" test "$rc" -eq 0
 finish

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "sensor_log.hpp"
@@ -41,6 +42,17 @@ inline estimator::FilterConfig withInitialSpeed(estimator::FilterConfig config,
     }
   }
   return config;
+}
+
+// Which noise covariances an adaptive technique adapts: "both" (the paper's techniques I-IV),
+// "q" (R stays at R0, e.g. from the sensors' data sheets) or "r" (Q stays at Q0). Lag-0
+// innovation statistics cannot tell Q from R (docs/estimator.md, identifiability), so adapting
+// one of them is the better-posed problem. False for any other word.
+inline bool setAdaptedNoise(const std::string& which, estimator::FilterConfig& config) {
+  if (which != "both" && which != "q" && which != "r") return false;
+  config.adapt_process_noise = which != "r";
+  config.adapt_measurement_noise = which != "q";
+  return true;
 }
 
 // One truth state per log row (vx, vy, r, fxf, fxr), for the NEES.

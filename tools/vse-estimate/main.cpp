@@ -32,6 +32,8 @@ Options:
   --filter ekf|ukf   filter (default: ekf)
   --adapt none|cm|mlp  noise adaptation (default: mlp, the paper's technique II with ekf)
   --scalar float|double  arithmetic (default: double)
+  --adapt-noise both|q|r  what cm and mlp adapt (default: both, as the paper; q: R stays at R0,
+                     r: Q stays at Q0)
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF weights)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
   --dt SECONDS       step period (default: the log's mean sample period)
@@ -49,6 +51,7 @@ struct Options {
   vse::estimator::Technique technique{};
   bool single_precision = false;
   bool paper_preset = false;
+  std::string adapted_noise = "both";
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -76,7 +79,8 @@ int parseArgs(int argc, char** argv, Options& o) {
     } else if (a == "--quiet") {
       o.quiet = true;
     } else if (a == "--input" || a == "--output" || a == "--filter" || a == "--adapt" ||
-               a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt") {
+               a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt" ||
+               a == "--adapt-noise") {
       if (!value(v)) return fail(a + " needs a value (see --help)");
       if (a == "--input") {
         o.input = v;
@@ -102,6 +106,11 @@ int parseArgs(int argc, char** argv, Options& o) {
         } else {
           return fail("--adapt must be none, cm or mlp, not '" + v + "'");
         }
+      } else if (a == "--adapt-noise") {
+        vse::estimator::FilterConfig check;
+        if (!vse::tools::setAdaptedNoise(v, check))
+          return fail("--adapt-noise must be both, q or r, not '" + v + "'");
+        o.adapted_noise = v;
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");
         o.single_precision = (v == "float");
@@ -162,9 +171,9 @@ void printSummary(const Options& o, const vse::tools::SensorLog& log, double dt,
       if (e.nis > max_nis) max_nis = e.nis;
     }
   }
-  std::fprintf(stderr, "vse-estimate: %s (%s, preset %s), %zu rows, dt %.4f s\n",
+  std::fprintf(stderr, "vse-estimate: %s (%s, preset %s, adapts %s), %zu rows, dt %.4f s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
-               o.paper_preset ? "paper" : "default", rows.size(), dt);
+               o.paper_preset ? "paper" : "default", o.adapted_noise.c_str(), rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);
@@ -188,6 +197,7 @@ int main(int argc, char** argv) {
 
   vse::estimator::FilterConfig config =
       o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
+  vse::tools::setAdaptedNoise(o.adapted_noise, config);
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);
