@@ -38,9 +38,20 @@ inline constexpr std::uint8_t kE2eCounterModulo = 15;  // counter 0..14; 15 is i
 
 inline constexpr std::uint8_t e2eCrc(std::uint16_t data_id, const std::uint8_t* frame,
                                      std::size_t len) {
-  const std::uint8_t id[2] = {static_cast<std::uint8_t>(data_id & 0xFFu),
-                              static_cast<std::uint8_t>(data_id >> 8)};
-  const std::uint8_t crc = crc8J1850(id, 2, 0x00);
+  const auto& t = detail::kCrc8J1850Table;
+  // The data id, low byte then high byte, from init 0x00 (t[0 ^ low] = t[low]).
+  std::uint8_t crc = t[t[data_id & 0xFFu] ^ (data_id >> 8)];
+  if (len == 8) {
+    // A classic 8-byte frame, every frame of vse's protocol (nine a cycle), unrolled.
+    crc = t[crc ^ frame[1]];
+    crc = t[crc ^ frame[2]];
+    crc = t[crc ^ frame[3]];
+    crc = t[crc ^ frame[4]];
+    crc = t[crc ^ frame[5]];
+    crc = t[crc ^ frame[6]];
+    crc = t[crc ^ frame[7]];
+    return crc;
+  }
   return len > 1 ? crc8J1850(frame + 1, len - 1, crc) : crc;
 }
 
