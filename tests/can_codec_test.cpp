@@ -195,6 +195,28 @@ TEST(Crc8, CheckValuesOfTheJ1850PolynomialVariants) {
   EXPECT_EQ(vse::can::crc8J1850(text, 9, 0x00), 0x37);
 }
 
+// The E2E CRC (data id low byte, high byte, then the payload after the CRC byte; unrolled for
+// 8-byte frames) equals the plain CRC-8 of those bytes, at every length and for varied data.
+TEST(E2eProfile11, CrcEqualsTheCrcOfDataIdAndPayloadAtEveryLength) {
+  std::uint32_t state = 12345u;
+  auto next = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<std::uint8_t>(state >> 24);
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto data_id = static_cast<std::uint16_t>(next() | (next() << 8));
+    std::uint8_t frame[8];
+    for (std::uint8_t& b : frame) b = next();
+    for (std::size_t len = 1; len <= 8; ++len) {
+      std::uint8_t bytes[9] = {static_cast<std::uint8_t>(data_id & 0xFFu),
+                               static_cast<std::uint8_t>(data_id >> 8)};
+      for (std::size_t i = 1; i < len; ++i) bytes[1 + i] = frame[i];
+      EXPECT_EQ(vse::can::e2eCrc(data_id, frame, len), vse::can::crc8J1850(bytes, len + 1, 0x00))
+          << "data id " << data_id << ", length " << len;
+    }
+  }
+}
+
 TEST(E2eProfile11, VectorsFromTheNotes) {
   std::uint8_t f0[8] = {};
   vse::can::e2eProtect(0x123, 0, f0, 8);

@@ -165,6 +165,7 @@ inline constexpr EncodeLimits encodeLimits(const SignalDef& s) {
   if (r < s.raw_min || r > s.raw_max) flags = kEncodeClamped;
   raw = r < s.raw_min ? s.raw_min_int
                       : (r > s.raw_max ? s.raw_max_int : static_cast<std::int64_t>(r));
+  // A valid value never goes out as the SNA pattern.
   if (s.has_invalid && raw == s.invalid_raw) raw += raw < 0 ? 1 : -1;
   return flags;
 }
