@@ -5,17 +5,6 @@
 
 namespace vse::estimator {
 
-VSE_ESTIMATOR_STEP(Ekf, float, FixedNoise);
-VSE_ESTIMATOR_STEP(Ekf, float, CovarianceMatching);
-VSE_ESTIMATOR_STEP(Ekf, float, MaximumLikelihood);
-VSE_ESTIMATOR_STEP(Ukf, float, FixedNoise);
-VSE_ESTIMATOR_STEP(Ukf, float, CovarianceMatching);
-VSE_ESTIMATOR_STEP(Ukf, float, MaximumLikelihood);
-VSE_ESTIMATOR_STEP(Ekf, double, FixedNoise);
-VSE_ESTIMATOR_STEP(Ekf, double, CovarianceMatching);
-VSE_ESTIMATOR_STEP(Ekf, double, MaximumLikelihood);
-VSE_ESTIMATOR_STEP(Ukf, double, FixedNoise);
-VSE_ESTIMATOR_STEP(Ukf, double, CovarianceMatching);
-VSE_ESTIMATOR_STEP(Ukf, double, MaximumLikelihood);
+VSE_ESTIMATOR_FOR_EACH_INSTANCE(VSE_ESTIMATOR_STEP)
 
 }  // namespace vse::estimator

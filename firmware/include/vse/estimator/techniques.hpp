@@ -35,20 +35,25 @@ using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // techniq
   template const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Status& \
   FilterT<ScalarT, model::SingleTrackModel, AdaptT>::step(                  \
       const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Input&,      \
-      const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Measurement&)
+      const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Measurement&);
+#define VSE_ESTIMATOR_EXTERN_STEP(FilterT, ScalarT, AdaptT) \
+  extern VSE_ESTIMATOR_STEP(FilterT, ScalarT, AdaptT)
+// The twelve, for both the declarations here and the definitions in src/instances.cpp.
+#define VSE_ESTIMATOR_FOR_EACH_INSTANCE(X) \
+  X(Ekf, float, FixedNoise)                \
+  X(Ekf, float, CovarianceMatching)        \
+  X(Ekf, float, MaximumLikelihood)         \
+  X(Ukf, float, FixedNoise)                \
+  X(Ukf, float, CovarianceMatching)        \
+  X(Ukf, float, MaximumLikelihood)         \
+  X(Ekf, double, FixedNoise)               \
+  X(Ekf, double, CovarianceMatching)       \
+  X(Ekf, double, MaximumLikelihood)        \
+  X(Ukf, double, FixedNoise)               \
+  X(Ukf, double, CovarianceMatching)       \
+  X(Ukf, double, MaximumLikelihood)
 #ifndef VSE_ESTIMATOR_IMPLICIT_INSTANCES
-extern VSE_ESTIMATOR_STEP(Ekf, float, FixedNoise);
-extern VSE_ESTIMATOR_STEP(Ekf, float, CovarianceMatching);
-extern VSE_ESTIMATOR_STEP(Ekf, float, MaximumLikelihood);
-extern VSE_ESTIMATOR_STEP(Ukf, float, FixedNoise);
-extern VSE_ESTIMATOR_STEP(Ukf, float, CovarianceMatching);
-extern VSE_ESTIMATOR_STEP(Ukf, float, MaximumLikelihood);
-extern VSE_ESTIMATOR_STEP(Ekf, double, FixedNoise);
-extern VSE_ESTIMATOR_STEP(Ekf, double, CovarianceMatching);
-extern VSE_ESTIMATOR_STEP(Ekf, double, MaximumLikelihood);
-extern VSE_ESTIMATOR_STEP(Ukf, double, FixedNoise);
-extern VSE_ESTIMATOR_STEP(Ukf, double, CovarianceMatching);
-extern VSE_ESTIMATOR_STEP(Ukf, double, MaximumLikelihood);
+VSE_ESTIMATOR_FOR_EACH_INSTANCE(VSE_ESTIMATOR_EXTERN_STEP)
 #endif
 
 enum class FilterKind : std::uint8_t { kEkf = 0, kUkf = 1 };
