@@ -26,7 +26,9 @@ class LinearModel {
   static constexpr double kStateScale[kStates] = {1.0, 1.0, 1.0, 1.0, 1.0};
   // No structure to exploit: every row of F and H is dense.
   static constexpr int kRandomWalkStart = kStates;
+  static constexpr std::uint8_t kTransitionColumns[kStates] = {0x1f, 0x1f, 0x1f, 0x1f, 0x1f};
   static constexpr int kUnitMeasurement[kMeasurements] = {-1, -1, -1};
+  static constexpr std::uint8_t kMeasurementColumns[kMeasurements] = {0x1f, 0x1f, 0x1f};
   using Scalar = T;
   using State = Eigen::Matrix<T, 5, 1>;
   using StateMatrix = Eigen::Matrix<T, 5, 5>;

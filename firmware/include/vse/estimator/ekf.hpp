@@ -44,13 +44,13 @@ template <typename T, template <typename> class ModelT, template <typename, int,
 auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
   const auto ctx = this->beginStep(u);
 
-  // Predict, eq 21-22. F at the previous estimate; its random-walk rows are unit rows.
+  // Predict, eq 21-22. F at the previous estimate, with its structural zeros skipped.
   const StateVector x_si = this->toSI(this->x_);
   StateMatrix F = this->model_.transitionJacobian(ctx, x_si, this->dt_);
   this->scaleTransitionJacobian(F);
   const StateVector x_pred_si = this->model_.transition(ctx, x_si, this->dt_);
   this->x_ = this->fromSI(x_pred_si);
-  propagateCovariance<Model::kRandomWalkStart>(F, this->P_, this->Q_);
+  propagateCovariance<Model>(F, this->P_, this->Q_);
 
   // Update, eq 23-25, with the rows that are available and pass the gate.
   const std::uint8_t available = this->availableMask(y);
@@ -59,18 +59,17 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
     this->scaleMeasurementJacobian(H);
     const MeasurementVector e = y.value - this->model_.measure(ctx, x_pred_si);
     Eigen::Matrix<T, M, N> HP;
-    multiplyHP(H, Model::kUnitMeasurement, this->P_, HP);
+    multiplyHP<Model>(H, this->P_, HP);
     MeasurementMatrix S;
-    innovationCovariance(HP, H, Model::kUnitMeasurement, this->R_, S);
+    innovationCovariance<Model>(HP, H, this->R_, S);
     const GateResult g = this->gate(e, S, available);
     if (g.mask != 0) {
       for (int i = 0; i < M; ++i) {
         if (((g.mask >> i) & 1u) == 0) HP.row(i).setZero();
       }
-      // K' = S^-1 H P (eq 23, P symmetric), by the Cholesky factor of S.
-      Eigen::Matrix<T, M, N> Kt = HP;
-      choleskySolve(g.L, Kt);
-      const GainMatrix K = Kt.transpose();
+      // K = (S^-1 H P)' (eq 23, P symmetric), by the Cholesky factor of S.
+      GainMatrix K;
+      choleskySolveTransposed(g.L, HP, K);
       this->x_ += K * g.e;                 // eq 24
       josephUpdate(this->P_, K, HP, g.S);  // eq 25
       if constexpr (Core::Adaptation::kKind != AdaptationKind::kFixed) {

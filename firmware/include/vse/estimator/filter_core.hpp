@@ -31,6 +31,7 @@ class FilterCore {
   using Model = ModelT<T>;
   static constexpr int N = Model::kStates;
   static constexpr int M = Model::kMeasurements;
+  static constexpr std::uint8_t kAllRows = static_cast<std::uint8_t>((1u << M) - 1u);
   using StateVector = Eigen::Matrix<T, N, 1>;
   using StateMatrix = Eigen::Matrix<T, N, N>;
   using MeasurementVector = Eigen::Matrix<T, M, 1>;
@@ -131,21 +132,24 @@ class FilterCore {
 
   StateVector toSI(const StateVector& z) const {
     StateVector x;
-    for (int i = 0; i < N; ++i) x(i) = z(i) * scale(i);
+    VSE_UNROLL for (int i = 0; i < N; ++i) x(i) = z(i) * scale(i);
     return x;
   }
 
   StateVector fromSI(const StateVector& x) const {
     StateVector z;
-    for (int i = 0; i < N; ++i) z(i) = x(i) / scale(i);
+    VSE_UNROLL for (int i = 0; i < N; ++i) z(i) = x(i) / scale(i);
     return z;
   }
 
   // Jacobians of the model (SI) in scaled coordinates: F_z = S^-1 F S, H_z = H S.
-  // The ratios are compile-time constants: the compiler drops the multiplications by 1.
+  // The ratios are compile-time constants: the compiler drops the multiplications by 1, and
+  // the entries the model declares zero (Model::kTransitionColumns) are left alone.
   void scaleTransitionJacobian(StateMatrix& F) const {
     VSE_UNROLL for (int i = 0; i < N; ++i) {
-      VSE_UNROLL for (int j = 0; j < N; ++j) F(i, j) *= kScaleRatio[i][j];
+      VSE_UNROLL for (int j = 0; j < N; ++j) {
+        if (((Model::kTransitionColumns[i] >> j) & 1u) != 0) F(i, j) *= kScaleRatio[i][j];
+      }
     }
   }
   void scaleMeasurementJacobian(MeasurementJacobian& H) const {
@@ -173,7 +177,7 @@ class FilterCore {
     status_.available = status_.fused = status_.rejected = 0;
     status_.nis = T(0);
     status_.nis_dof = 0;
-    for (int i = 0; i < M; ++i) {
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
       status_.innovation[i] = status_.innovation_variance[i] = status_.test_ratio[i] = T(0);
     }
     Input used = last_input_;
@@ -194,7 +198,7 @@ class FilterCore {
 
   std::uint8_t availableMask(const Measurement& y) {
     std::uint8_t mask = 0;
-    for (int i = 0; i < M; ++i) {
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
       if (((y.present >> i) & 1u) == 0) continue;
       if (std::isfinite(y.value(i))) {
         mask = static_cast<std::uint8_t>(mask | (1u << i));
@@ -221,7 +225,7 @@ class FilterCore {
   GateResult gate(const MeasurementVector& e_full, const MeasurementMatrix& S_full,
                   std::uint8_t available) {
     std::uint8_t forced = 0;
-    for (int i = 0; i < M; ++i) {
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
       if (((available >> i) & 1u) == 0) continue;
       status_.innovation[i] = e_full(i);
       status_.innovation_variance[i] = S_full(i, i);
@@ -235,7 +239,7 @@ class FilterCore {
       if (!factorise(e_full, S_full, mask, g)) return g;
       if (!gate_enabled_ || status_.nis <= gate_chi2_[status_.nis_dof - 1]) break;
       std::uint8_t keep = mask;
-      for (int i = 0; i < M; ++i) {
+      VSE_UNROLL for (int i = 0; i < M; ++i) {
         const std::uint8_t bit = static_cast<std::uint8_t>(1u << i);
         if ((mask & bit) != 0 && (forced & bit) == 0 && !(status_.test_ratio[i] <= T(1))) {
           keep = static_cast<std::uint8_t>(keep & ~bit);
@@ -251,7 +255,7 @@ class FilterCore {
     if (status_.rejected != 0) status_.faults |= kGateRejected;
     if ((mask & forced) != 0) status_.faults |= kGateOverride;
     std::uint16_t worst = 0;
-    for (int i = 0; i < M; ++i) {
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
       const std::uint8_t bit = static_cast<std::uint8_t>(1u << i);
       if ((status_.rejected & bit) != 0) {
         ++row_rejections_[i];
@@ -269,18 +273,22 @@ class FilterCore {
   // every step; rounding, mostly in float during long predict-only stretches where Vx and the
   // forces become almost perfectly correlated, can lose it), finiteness. A P that fails gets a
   // relative diagonal jitter (kCovarianceRepaired); a non-finite or unrepairable one resets the
-  // filter.
+  // filter. A successful factorisation also proves P finite (every entry of its lower triangle
+  // enters a pivot, and a non-finite pivot fails), so P's own finiteness test runs only when
+  // the factorisation fails.
   void finishStep(const Measurement& y) {
     if (clampDiagonal<T, N>(P_, nullptr, p_ceiling_)) status_.faults |= kCovarianceClamped;
-    if (!allFinite() || !ensurePositiveDefinite()) resetAfterFault(y);
+    StateMatrix L;
+    const bool healthy =
+        stateFinite() && (choleskyLower(P_, L) || (allFinite() && repairCovariance()));
+    if (!healthy) resetAfterFault(y);
     if (status_.fused == 0) status_.faults |= kPredictOnly;
     ++status_.steps_since_reset;
   }
 
   // P += eps diag(P), eps from 1e-6 up to 1e-2, until its Cholesky factorisation succeeds.
-  bool ensurePositiveDefinite() {
+  bool repairCovariance() {
     StateMatrix L;
-    if (cholesky(P_, L)) return true;
     status_.faults |= kCovarianceRepaired;
     const StateVector d = P_.diagonal();
     for (T eps = T(1e-6); eps <= T(1e-2); eps *= T(10)) {
@@ -293,6 +301,11 @@ class FilterCore {
   // Resets after a non-finite state or an unrepairable P. kStateNonFinite says which of the two.
   // x and P (one triangle) finite: v * 0 is 0 for a finite v and NaN otherwise, so one test of
   // the sum replaces 20 (a sum of the values themselves could overflow).
+  bool stateFinite() const {
+    T s = T(0);
+    VSE_UNROLL for (int j = 0; j < N; ++j) s += x_(j) * T(0);
+    return s == T(0);
+  }
   bool allFinite() const {
     T s = T(0);
     VSE_UNROLL for (int j = 0; j < N; ++j) {
@@ -344,12 +357,17 @@ class FilterCore {
   // factor and the NIS. False (and kFactorisationFailed) if it is not positive definite.
   bool factorise(const MeasurementVector& e_full, const MeasurementMatrix& S_full,
                  std::uint8_t mask, GateResult& g) {
-    for (int i = 0; i < M; ++i) {
-      const bool ri = ((mask >> i) & 1u) != 0;
-      g.e(i) = ri ? e_full(i) : T(0);
-      for (int j = 0; j < M; ++j) {
-        const bool rj = ((mask >> j) & 1u) != 0;
-        g.S(i, j) = (ri && rj) ? S_full(i, j) : (i == j ? T(1) : T(0));
+    if (mask == kAllRows) {  // the usual case
+      g.e = e_full;
+      g.S = S_full;
+    } else {
+      for (int i = 0; i < M; ++i) {
+        const bool ri = ((mask >> i) & 1u) != 0;
+        g.e(i) = ri ? e_full(i) : T(0);
+        for (int j = 0; j < M; ++j) {
+          const bool rj = ((mask >> j) & 1u) != 0;
+          g.S(i, j) = (ri && rj) ? S_full(i, j) : (i == j ? T(1) : T(0));
+        }
       }
     }
     if (!cholesky(g.S, g.L)) {

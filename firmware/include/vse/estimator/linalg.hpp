@@ -5,15 +5,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-// Full unrolling of the small fixed-size loops below (the compilers' -O2 heuristics leave
-// nested ones rolled; unrolled, the index arithmetic folds away).
-#if defined(__clang__)
-#define VSE_UNROLL _Pragma("unroll")
-#elif defined(__GNUC__)
-#define VSE_UNROLL _Pragma("GCC unroll 16")
-#else
-#define VSE_UNROLL
-#endif
+#include "vse/model/unroll.hpp"
 
 namespace vse::estimator {
 
@@ -35,12 +27,12 @@ void symmetrize(Eigen::Matrix<T, N, N>& A) {
   }
 }
 
-// Lower Cholesky factor L with A = L L'. Returns false if A is not (numerically) positive
-// definite or not finite; L is then unspecified.
+// The lower triangle of the Cholesky factor L with A = L L' (the strict upper triangle of L is
+// not written). Returns false if A is not (numerically) positive definite or not finite; L is
+// then unspecified.
 template <typename T, int N>
-bool cholesky(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
+bool choleskyLower(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
   using std::sqrt;
-  L.setZero();
   VSE_UNROLL for (int j = 0; j < N; ++j) {
     T d = A(j, j);
     VSE_UNROLL for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
@@ -53,6 +45,16 @@ bool cholesky(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
       VSE_UNROLL for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
       L(i, j) = s * inv;
     }
+  }
+  return true;
+}
+
+// Lower Cholesky factor L with A = L L', as a full matrix (zero above the diagonal).
+template <typename T, int N>
+bool cholesky(const Eigen::Matrix<T, N, N>& A, Eigen::Matrix<T, N, N>& L) {
+  if (!choleskyLower(A, L)) return false;
+  VSE_UNROLL for (int j = 1; j < N; ++j) {
+    VSE_UNROLL for (int i = 0; i < j; ++i) L(i, j) = T(0);
   }
   return true;
 }
@@ -90,6 +92,28 @@ template <typename T, int N, int K>
 void choleskySolve(const Eigen::Matrix<T, N, N>& L, Eigen::Matrix<T, N, K>& B) {
   forwardSubstitute(L, B);
   backSubstitute(L, B);
+}
+
+// Stores X' where (L L') X = B: the same operations, in the same order, as choleskySolve on a
+// copy of B followed by a transpose, without the two copies (the EKF's gain K = (S^-1 H P)').
+template <typename T, int N, int K>
+void choleskySolveTransposed(const Eigen::Matrix<T, N, N>& L, const Eigen::Matrix<T, N, K>& B,
+                             Eigen::Matrix<T, K, N>& Xt) {
+  T inv[N];
+  VSE_UNROLL for (int i = 0; i < N; ++i) inv[i] = T(1) / L(i, i);
+  VSE_UNROLL for (int c = 0; c < K; ++c) {
+    T y[N];
+    VSE_UNROLL for (int i = 0; i < N; ++i) {
+      T s = B(i, c);
+      VSE_UNROLL for (int k = 0; k < i; ++k) s -= L(i, k) * y[k];
+      y[i] = s * inv[i];
+    }
+    VSE_UNROLL for (int i = N - 1; i >= 0; --i) {
+      T s = y[i];
+      VSE_UNROLL for (int k = i + 1; k < N; ++k) s -= L(k, i) * Xt(c, k);
+      Xt(c, i) = s * inv[i];
+    }
+  }
 }
 
 // Keeps a symmetric positive (semi)definite matrix inside per-diagonal bounds without losing

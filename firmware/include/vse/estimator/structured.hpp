@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "vse/estimator/linalg.hpp"
 
@@ -19,24 +20,33 @@ inline void mirrorUpper(Eigen::Matrix<T, N, N>& A) {
   }
 }
 
-// P <- F P F' + Q (eq 22) for an F whose rows D..N-1 are unit rows (random-walk states) and a
-// symmetric P and Q. With G = F[0:D,:] P: the top-left block is G F[0:D,:]', the top-right block
-// is G[:, D:N], the bottom-right block is P's own.
-template <int D, typename T, int N>
-inline void propagateCovariance(const Eigen::Matrix<T, N, N>& F, Eigen::Matrix<T, N, N>& P,
-                                const Eigen::Matrix<T, N, N>& Q) {
+// P <- F P F' + Q (eq 22) for a symmetric P and Q and an F with the structure Model declares:
+// rows D = Model::kRandomWalkStart to N-1 are unit rows (random-walk states), and bit k of
+// Model::kTransitionColumns[i] says whether F(i, k) can be non-zero; the products skip the
+// entries that cannot. With G = F[0:D,:] P: the top-left block is G F[0:D,:]', the top-right
+// block is G[:, D:N], the bottom-right block is P's own.
+template <typename Model, typename T, int N>
+[[gnu::always_inline]] inline void propagateCovariance(const Eigen::Matrix<T, N, N>& F,
+                                                       Eigen::Matrix<T, N, N>& P,
+                                                       const Eigen::Matrix<T, N, N>& Q) {
+  constexpr int D = Model::kRandomWalkStart;
+  constexpr const auto& columns = Model::kTransitionColumns;
   T G[D][N];
   VSE_UNROLL for (int i = 0; i < D; ++i) {
     VSE_UNROLL for (int j = 0; j < N; ++j) {
       T s = T(0);
-      VSE_UNROLL for (int k = 0; k < N; ++k) s += F(i, k) * P(k, j);
+      VSE_UNROLL for (int k = 0; k < N; ++k) {
+        if (((columns[i] >> k) & 1u) != 0) s += F(i, k) * P(k, j);
+      }
       G[i][j] = s;
     }
   }
   VSE_UNROLL for (int i = 0; i < D; ++i) {
     VSE_UNROLL for (int j = i; j < D; ++j) {
       T s = T(0);
-      VSE_UNROLL for (int k = 0; k < N; ++k) s += G[i][k] * F(j, k);
+      VSE_UNROLL for (int k = 0; k < N; ++k) {
+        if (((columns[j] >> k) & 1u) != 0) s += G[i][k] * F(j, k);
+      }
       P(i, j) = s + Q(i, j);
     }
     VSE_UNROLL for (int j = D; j < N; ++j) P(i, j) = G[i][j] + Q(i, j);
@@ -47,11 +57,15 @@ inline void propagateCovariance(const Eigen::Matrix<T, N, N>& F, Eigen::Matrix<T
   mirrorUpper(P);
 }
 
-// HP = H P for a symmetric P. unit[i] is the state measurement row i reads alone (that row of
-// H is h * e_k; the model declares which), or -1 for a dense row; h is taken from H itself.
-template <typename T, int N, int M>
-inline void multiplyHP(const Eigen::Matrix<T, M, N>& H, const int (&unit)[M],
-                       const Eigen::Matrix<T, N, N>& P, Eigen::Matrix<T, M, N>& HP) {
+// HP = H P for a symmetric P and an H with the structure Model declares: row i reads state
+// Model::kUnitMeasurement[i] alone (that row of H is h * e_k, h taken from H itself), or, for a
+// dense row (-1), the states whose bits are set in Model::kMeasurementColumns[i].
+template <typename Model, typename T, int N, int M>
+[[gnu::always_inline]] inline void multiplyHP(const Eigen::Matrix<T, M, N>& H,
+                                              const Eigen::Matrix<T, N, N>& P,
+                                              Eigen::Matrix<T, M, N>& HP) {
+  constexpr const auto& unit = Model::kUnitMeasurement;
+  constexpr const auto& columns = Model::kMeasurementColumns;
   VSE_UNROLL for (int i = 0; i < M; ++i) {
     if (unit[i] >= 0) {
       const T h = H(i, unit[i]);
@@ -59,18 +73,23 @@ inline void multiplyHP(const Eigen::Matrix<T, M, N>& H, const int (&unit)[M],
     } else {
       VSE_UNROLL for (int j = 0; j < N; ++j) {
         T s = T(0);
-        VSE_UNROLL for (int k = 0; k < N; ++k) s += H(i, k) * P(k, j);
+        VSE_UNROLL for (int k = 0; k < N; ++k) {
+          if (((columns[i] >> k) & 1u) != 0) s += H(i, k) * P(k, j);
+        }
         HP(i, j) = s;
       }
     }
   }
 }
 
-// S = (H P) H' + R, symmetric (eq 23's innovation covariance).
-template <typename T, int N, int M>
-inline void innovationCovariance(const Eigen::Matrix<T, M, N>& HP, const Eigen::Matrix<T, M, N>& H,
-                                 const int (&unit)[M], const Eigen::Matrix<T, M, M>& R,
-                                 Eigen::Matrix<T, M, M>& S) {
+// S = (H P) H' + R, symmetric (eq 23's innovation covariance), H structured as for multiplyHP.
+template <typename Model, typename T, int N, int M>
+[[gnu::always_inline]] inline void innovationCovariance(const Eigen::Matrix<T, M, N>& HP,
+                                                        const Eigen::Matrix<T, M, N>& H,
+                                                        const Eigen::Matrix<T, M, M>& R,
+                                                        Eigen::Matrix<T, M, M>& S) {
+  constexpr const auto& unit = Model::kUnitMeasurement;
+  constexpr const auto& columns = Model::kMeasurementColumns;
   VSE_UNROLL for (int j = 0; j < M; ++j) {
     VSE_UNROLL for (int i = 0; i <= j; ++i) {
       T s;
@@ -78,7 +97,9 @@ inline void innovationCovariance(const Eigen::Matrix<T, M, N>& HP, const Eigen::
         s = HP(i, unit[j]) * H(j, unit[j]);
       } else {
         s = T(0);
-        VSE_UNROLL for (int k = 0; k < N; ++k) s += HP(i, k) * H(j, k);
+        VSE_UNROLL for (int k = 0; k < N; ++k) {
+          if (((columns[j] >> k) & 1u) != 0) s += HP(i, k) * H(j, k);
+        }
       }
       S(i, j) = s + R(i, j);
     }

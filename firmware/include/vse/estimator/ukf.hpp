@@ -85,7 +85,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   // repairs it (kCovarianceRepaired); failing that the filter resets (the step ends there).
   bool factorCovariance(StateMatrix& L, const Measurement& y) {
     if (cholesky(this->P_, L)) return true;
-    if (this->ensurePositiveDefinite() && cholesky(this->P_, L)) return true;
+    if (this->repairCovariance() && cholesky(this->P_, L)) return true;
     this->resetAfterFault(y);
     this->status_.faults |= kPredictOnly;
     return false;

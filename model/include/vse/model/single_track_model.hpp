@@ -23,6 +23,7 @@
 #include <cstdint>
 
 #include "vse/model/tire.hpp"
+#include "vse/model/unroll.hpp"
 #include "vse/model/vehicle_params.hpp"
 
 namespace vse::model {
@@ -46,11 +47,17 @@ class SingleTrackModel {
   static constexpr int kMeasurements = 3;
   static constexpr int kInputs = 2;
   enum StateIndex { kVx = 0, kVy = 1, kYawRate = 2, kFxf = 3, kFxr = 4 };
-  // Structure the filters exploit (tests/model_jacobian_test.cpp checks it): the states from
-  // kRandomWalkStart on are random walks, so those rows of F are unit rows; measurement i reads
-  // state kUnitMeasurement[i] alone (a unit row of H), or is a dense row (-1).
+  // Structure the filters exploit (tests/structured_test.cpp checks it): the states from
+  // kRandomWalkStart on are random walks, so those rows of F are unit rows; bit j of
+  // kTransitionColumns[i] says whether F(i, j) can be non-zero (in either lateral mode: the
+  // body-frame forces do not move Vy and r directly, so F(kVy, kFxr) = F(kYawRate, kFxr) = 0);
+  // measurement i reads state kUnitMeasurement[i] alone (a unit row of H), or is a dense row (-1)
+  // whose possible non-zeros are the bits of kMeasurementColumns[i] (ay does not depend on Fxr).
   static constexpr int kRandomWalkStart = kFxf;
+  static constexpr std::uint8_t kTransitionColumns[kStates] = {0b11111, 0b01111, 0b01111,
+                                                               1u << kFxf, 1u << kFxr};
   static constexpr int kUnitMeasurement[3] = {kVx, kYawRate, -1};
+  static constexpr std::uint8_t kMeasurementColumns[3] = {1u << kVx, 1u << kYawRate, 0b01111};
   enum MeasurementIndex { kMeasVx = 0, kMeasYawRate = 1, kMeasAy = 2 };
   enum InputIndex { kSteer = 0, kAx = 1 };
 
@@ -155,7 +162,7 @@ class SingleTrackModel {
   }
 
   // g(x, u), eq 14 (dynamic) or the kinematic form (file comment).
-  State derivative(const Context& c, const State& x) const {
+  [[gnu::always_inline]] State derivative(const Context& c, const State& x) const {
     State g;
     const T vx = x(kVx), vy = x(kVy), r = x(kYawRate), fxf = x(kFxf), fxr = x(kFxr);
     if (c.mode == LateralMode::kDynamic) {
@@ -174,7 +181,7 @@ class SingleTrackModel {
   }
 
   // dg/dx.
-  StateMatrix derivativeJacobian(const Context& c, const State& x) const {
+  [[gnu::always_inline]] StateMatrix derivativeJacobian(const Context& c, const State& x) const {
     StateMatrix J = StateMatrix::Zero();
     const T vx = x(kVx), vy = x(kVy), r = x(kYawRate);
     if (c.mode == LateralMode::kDynamic) {
@@ -204,19 +211,26 @@ class SingleTrackModel {
   }
 
   // f(x, u) = x + g(x, u) dt (eq 26-27).
-  State transition(const Context& c, const State& x, const T& dt) const {
+  [[gnu::always_inline]] State transition(const Context& c, const State& x, const T& dt) const {
     return x + derivative(c, x) * dt;
   }
 
-  // F = I + dg/dx dt.
-  StateMatrix transitionJacobian(const Context& c, const State& x, const T& dt) const {
-    StateMatrix F = derivativeJacobian(c, x) * dt;
-    F.diagonal().array() += T(1);
+  // F = I + dg/dx dt, multiplied out only where kTransitionColumns allows a non-zero entry.
+  [[gnu::always_inline]] StateMatrix transitionJacobian(const Context& c, const State& x,
+                                                        const T& dt) const {
+    const StateMatrix J = derivativeJacobian(c, x);
+    StateMatrix F = StateMatrix::Identity();
+    VSE_UNROLL for (int i = 0; i < kRandomWalkStart; ++i) {
+      VSE_UNROLL for (int j = 0; j < kStates; ++j) {
+        if (((kTransitionColumns[i] >> j) & 1u) != 0) F(i, j) = J(i, j) * dt;
+      }
+      F(i, i) += T(1);
+    }
     return F;
   }
 
   // h(x, u), eq 16/28.
-  Measurement measure(const Context& c, const State& x) const {
+  [[gnu::always_inline]] Measurement measure(const Context& c, const State& x) const {
     Measurement y;
     y(kMeasVx) = x(kVx);
     y(kMeasYawRate) = x(kYawRate);
@@ -224,7 +238,8 @@ class SingleTrackModel {
     return y;
   }
 
-  MeasurementMatrix measurementJacobian(const Context& c, const State& x) const {
+  [[gnu::always_inline]] MeasurementMatrix measurementJacobian(const Context& c,
+                                                               const State& x) const {
     MeasurementMatrix H = MeasurementMatrix::Zero();
     H(kMeasVx, kVx) = T(1);
     H(kMeasYawRate, kYawRate) = T(1);
@@ -240,7 +255,7 @@ class SingleTrackModel {
   }
 
   // ay = (Fxf sin d + Fyf cos d + Fyr) / m (eq 16); kinematic mode: Vx r.
-  T lateralAcceleration(const Context& c, const State& x) const {
+  [[gnu::always_inline]] T lateralAcceleration(const Context& c, const State& x) const {
     if (c.mode == LateralMode::kKinematic) return x(kVx) * x(kYawRate);
     const LateralForces f = lateralForces(c, x);
     return (x(kFxf) * c.sin_delta + f.fyf * c.cos_delta + f.fyr) * inv_m_;

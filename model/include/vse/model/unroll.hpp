@@ -1,0 +1,12 @@
+// VSE_UNROLL: full unrolling of a small fixed-size loop. The compilers' -O2 heuristics leave
+// nested ones rolled; unrolled, the index arithmetic and tests on constexpr structure (which
+// entries of a Jacobian can be non-zero) fold away.
+#pragma once
+
+#if defined(__clang__)
+#define VSE_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define VSE_UNROLL _Pragma("GCC unroll 16")
+#else
+#define VSE_UNROLL
+#endif
