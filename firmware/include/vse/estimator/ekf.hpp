@@ -73,7 +73,7 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
       this->x_ += K * g.e;                 // eq 24
       josephUpdate(this->P_, K, HP, g.S);  // eq 25
       if constexpr (Core::Adaptation::kKind != AdaptationKind::kFixed) {
-        this->adapt({g.e, g.S, K, MeasurementMatrix::Identity(), g.mask});
+        this->adapt({g.e, g.S, K, nullptr, g.mask});
       }
     }
   }

@@ -13,8 +13,8 @@
 //   MLP-UKF, the EM form of eq 65-67, one EM iteration per step over the window:
 //        R+ = R + Gr (X - S) Gr'   with Gr = R S^-1            (E[v v' | innovations])
 //        Q+ = Q + Gq (X - S) Gq'   with Gq = Q P-^-1 K         (E[w w' | innovations])
-// The record carries the gains (Kq = K, Kr = I for all but the MLP-UKF), so one policy serves
-// both filters.
+// The record carries the gains (Kq = K; Kr = I, passed as a null pointer, for all but the
+// MLP-UKF), so one policy serves both filters.
 //
 // Definiteness: a candidate is checked by Cholesky, with a margin, after the floors are applied.
 //   CM, when it fails, uses the paper's fault-tolerant biased forms (eq 56-57), which are
@@ -47,11 +47,14 @@ enum class AdaptationKind : std::uint8_t { kFixed, kCovarianceMatching, kMaximum
 
 template <typename T, int N, int M>
 struct InnovationRecord {
-  Eigen::Matrix<T, M, 1> e;   // innovation, zero in rows not fused
-  Eigen::Matrix<T, M, M> S;   // innovation covariance of fused rows (identity elsewhere)
-  Eigen::Matrix<T, N, M> Kq;  // gain to the process-noise estimate (zero columns if not fused)
-  Eigen::Matrix<T, M, M> Kr;  // gain to the measurement-noise estimate
-  std::uint8_t mask;          // fused rows
+  const Eigen::Matrix<T, M, 1>& e;  // innovation, zero in rows not fused
+  const Eigen::Matrix<T, M, M>& S;  // innovation covariance of fused rows (identity elsewhere)
+  const Eigen::Matrix<T, N, M>&
+      Kq;  // gain to the process-noise estimate (zero columns if not fused)
+  const Eigen::Matrix<T, M, M>* Kr;  // gain to the measurement-noise estimate; null: identity
+  std::uint8_t mask;                 // fused rows
+  static constexpr std::uint8_t kAllRows = static_cast<std::uint8_t>((1u << M) - 1u);
+  bool allFused() const { return mask == kAllRows; }
 };
 
 // Bounds in the filter's internal (scaled) coordinates, and which of Q and R adapt.
@@ -72,6 +75,7 @@ namespace detail {
 
 template <typename T, int M>
 void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
+  if (mask == (1u << M) - 1u) return;  // every row fused: nothing to mask
   for (int i = 0; i < M; ++i) {
     for (int j = 0; j < M; ++j) {
       if (((mask >> i) & 1u) == 0 || ((mask >> j) & 1u) == 0) A(i, j) = T(0);
@@ -83,6 +87,10 @@ void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
 template <typename T, int M>
 void mergeFused(Eigen::Matrix<T, M, M>& R, const Eigen::Matrix<T, M, M>& candidate,
                 std::uint8_t mask) {
+  if (mask == (1u << M) - 1u) {
+    R = candidate;
+    return;
+  }
   for (int i = 0; i < M; ++i) {
     for (int j = 0; j < M; ++j) {
       if (((mask >> i) & 1u) != 0 && ((mask >> j) & 1u) != 0) R(i, j) = candidate(i, j);
@@ -90,13 +98,21 @@ void mergeFused(Eigen::Matrix<T, M, M>& R, const Eigen::Matrix<T, M, M>& candida
   }
 }
 
+// Floors and ceilings (linalg.hpp clampDiagonal), kNoiseClamped if they changed A.
+template <typename T, int N>
+void bound(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling, std::uint32_t& faults) {
+  if (clampDiagonal(A, floor, ceiling)) faults |= kNoiseClamped;
+}
+
 // Floors and ceilings, then the definiteness check. Returns false if `A` is not positive
-// definite after the floors (the caller then substitutes its fallback).
+// definite after the floors (the caller then substitutes its fallback). A candidate that is
+// symmetric by construction (a sum of exactly symmetric terms, such as R + d (e e' - S)) skips
+// the symmetrisation, which would not change it.
 template <typename T, int N>
 bool boundAndCheck(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling,
-                   std::uint32_t& faults) {
-  symmetrize(A);
-  if (clampDiagonal(A, floor, ceiling)) faults |= kNoiseClamped;
+                   std::uint32_t& faults, bool exactly_symmetric = false) {
+  if (!exactly_symmetric) symmetrize(A);
+  bound(A, floor, ceiling, faults);
   return isPositiveDefinite(A, T(kDefinitenessMargin));
 }
 
@@ -105,6 +121,14 @@ Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
   Eigen::Matrix<T, N, N> D = Eigen::Matrix<T, N, N>::Zero();
   D.diagonal() = A.diagonal();
   return D;
+}
+
+// Kr A Kr' (the identity when the record carries no Kr).
+template <typename T, int N, int M>
+Eigen::Matrix<T, M, M> measurementGainProduct(const InnovationRecord<T, N, M>& in,
+                                              const Eigen::Matrix<T, M, M>& A) {
+  if (in.Kr == nullptr) return A;
+  return *in.Kr * A * in.Kr->transpose();
 }
 
 }  // namespace detail
@@ -145,9 +169,11 @@ class CovarianceMatching {
     MatM diff = in.e * in.e.transpose() - in.S;  // X - S
     detail::maskSymmetric(diff, in.mask);
 
+    // R + d Kr (X - S) Kr' is exactly symmetric without Kr: symmetrize() would not change it.
+    const bool r_symmetric = in.Kr == nullptr;
     MatM r_new = R;
-    detail::mergeFused<T, M>(r_new, R + d * in.Kr * diff * in.Kr.transpose(), in.mask);
-    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults)) {
+    detail::mergeFused<T, M>(r_new, R + d * detail::measurementGainProduct(in, diff), in.mask);
+    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
       // Eq 56: R+ = (1-d) R + d (diag(e e') + H P- H'), with H P- H' = S - R.
       MatM hph = in.S - R;
       detail::maskSymmetric(hph, in.mask);
@@ -155,7 +181,8 @@ class CovarianceMatching {
       r_new = R;
       detail::mergeFused<T, M>(r_new, (T(1) - d) * R + d * (detail::diagonalOf(eet) + hph),
                                in.mask);
-      detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
+      detail::bound(r_new, lim.r_floor, lim.r_ceiling,
+                    faults);  // symmetric, and PSD by construction
       faults |= kNoiseFallback;
     }
 
@@ -167,7 +194,8 @@ class CovarianceMatching {
       MatM s_fused = in.S;
       detail::maskSymmetric(s_fused, in.mask);
       q_new = (T(1) - d) * Q + d * (detail::diagonalOf(kek) + in.Kq * s_fused * in.Kq.transpose());
-      detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
+      symmetrize(q_new);
+      detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);  // PSD by construction
       faults |= kNoiseFallback;
     }
     if (lim.adapt_r) R = r_new;
@@ -195,7 +223,7 @@ class MaximumLikelihoodWindow {
     head_ = 0;
     filled_ = 0;
     sum_.setZero();
-    count_.setZero();
+    clearCounts();
   }
   int filled() const { return filled_; }
 
@@ -206,40 +234,47 @@ class MaximumLikelihoodWindow {
     push(in.e, in.mask);
     if (filled_ < Window) return 0;
 
-    MatM diff = MatM::Zero();  // Cv - S over the fused rows
+    // Cv - S over the fused rows that have samples in the window. Exactly symmetric (the
+    // window sums and S are), so only one triangle is computed.
+    MatM diff = MatM::Zero();
     std::uint8_t usable = in.mask;
-    for (int i = 0; i < M; ++i) {
-      for (int j = 0; j < M; ++j) {
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
+      VSE_UNROLL for (int j = i; j < M; ++j) {
         if (((in.mask >> i) & 1u) == 0 || ((in.mask >> j) & 1u) == 0) continue;
-        if (count_(i, j) > T(0)) {
-          diff(i, j) = sum_(i, j) / count_(i, j) - in.S(i, j);
+        if (count_[i][j] > 0) {
+          diff(i, j) = sum_(i, j) / T(count_[i][j]) - in.S(i, j);
+          diff(j, i) = diff(i, j);
         } else {
-          usable = static_cast<std::uint8_t>(usable & ~(1u << i));
+          usable = static_cast<std::uint8_t>(usable & ~((1u << i) | (1u << j)));
         }
       }
     }
     detail::maskSymmetric(diff, usable);
 
     std::uint32_t faults = 0;
-    const MatM r_candidate = R + in.Kr * diff * in.Kr.transpose();
+    const bool r_symmetric = in.Kr == nullptr;  // R + (Cv - S) needs no symmetrisation
+    const MatM r_candidate = R + detail::measurementGainProduct(in, diff);
     MatM r_new = R;
     detail::mergeFused<T, M>(r_new, r_candidate, usable);
-    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults)) {
+    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
       r_new = R;
       detail::mergeFused<T, M>(r_new, detail::diagonalOf(r_candidate), usable);
-      detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
-      if (!isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
-        r_new = detail::diagonalOf(r_new);  // the kept part of the old R was too correlated
+      detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
+      // With every row usable r_new is now diagonal with floored entries; otherwise the kept
+      // part of the old R may be too correlated with the new diagonal.
+      if (usable != InnovationRecord<T, N, M>::kAllRows &&
+          !isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
+        r_new = detail::diagonalOf(r_new);
+        detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
       }
-      detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults);
       faults |= kNoiseFallback;
     }
 
     const MatN q_candidate = Q + in.Kq * diff * in.Kq.transpose();
     MatN q_new = q_candidate;
     if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
-      q_new = detail::diagonalOf(q_candidate);
-      detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults);
+      q_new = detail::diagonalOf(q_candidate);  // positive definite once floored
+      detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);
       faults |= kNoiseFallback;
     }
     if (lim.adapt_r) R = r_new;
@@ -257,26 +292,34 @@ class MaximumLikelihoodWindow {
     if (filled_ < Window) ++filled_;
     if (head_ == 0) {  // recompute from the stored window: no drift from add/subtract
       sum_.setZero();
-      count_.setZero();
+      clearCounts();
       for (int k = 0; k < filled_; ++k) accumulate(e_[k], mask_[k], T(1));
     }
   }
 
+  void clearCounts() {
+    for (auto& row : count_) {
+      for (std::uint16_t& c : row) c = 0;
+    }
+  }
+
+  // One triangle of the running sums (e e' is exactly symmetric: the other is the same).
   void accumulate(const Eigen::Matrix<T, M, 1>& e, std::uint8_t mask, T sign) {
-    for (int i = 0; i < M; ++i) {
+    const int step = sign > T(0) ? 1 : -1;
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
       if (((mask >> i) & 1u) == 0) continue;
-      for (int j = 0; j < M; ++j) {
+      VSE_UNROLL for (int j = i; j < M; ++j) {
         if (((mask >> j) & 1u) == 0) continue;
         sum_(i, j) += sign * e(i) * e(j);
-        count_(i, j) += sign;
+        count_[i][j] = static_cast<std::uint16_t>(count_[i][j] + step);
       }
     }
   }
 
   Eigen::Matrix<T, M, 1> e_[Window] = {};
   std::uint8_t mask_[Window] = {};
-  Eigen::Matrix<T, M, M> sum_ = Eigen::Matrix<T, M, M>::Zero();
-  Eigen::Matrix<T, M, M> count_ = Eigen::Matrix<T, M, M>::Zero();
+  Eigen::Matrix<T, M, M> sum_ = Eigen::Matrix<T, M, M>::Zero();  // upper triangle used
+  std::uint16_t count_[M][M] = {};  // steps in the window with both rows fused (upper triangle)
   int head_ = 0;
   int filled_ = 0;
 };

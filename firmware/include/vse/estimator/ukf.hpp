@@ -95,7 +95,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   // MLP: the EM gains Gq = Q P-^-1 K and Gr = R S^-1 (eq 65-67, one EM iteration a step).
   void adaptAfterUpdate(const GateResult& g, const GainMatrix& K, const StateMatrix& L_prior) {
     if constexpr (Core::Adaptation::kKind == AdaptationKind::kCovarianceMatching) {
-      this->adapt({g.e, g.S, K, MeasurementMatrix::Identity(), g.mask});
+      this->adapt({g.e, g.S, K, nullptr, g.mask});
     } else if constexpr (Core::Adaptation::kKind == AdaptationKind::kMaximumLikelihood) {
       GainMatrix X = K;  // P-^-1 K
       choleskySolve(L_prior, X);
@@ -104,7 +104,8 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
       detail::maskSymmetric(Rm, g.mask);
       MeasurementMatrix Y = Rm;  // S^-1 Rm, so Gr = Y' = Rm S^-1
       choleskySolve(g.L, Y);
-      this->adapt({g.e, g.S, Gq, Y.transpose(), g.mask});
+      const MeasurementMatrix Gr = Y.transpose();
+      this->adapt({g.e, g.S, Gq, &Gr, g.mask});
     }
   }
 
@@ -173,6 +174,7 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
       S += wi_ * dy * dy.transpose();
       Pxy += wi_ * (sigma[i] - this->x_) * dy.transpose();
     }
+    symmetrize(S);  // exactly symmetric, as the EKF's: the noise adaptation relies on it
     const MeasurementVector e = y.value - y_pred;
     const GateResult g = this->gate(e, S, available);
     if (g.mask != 0) {
