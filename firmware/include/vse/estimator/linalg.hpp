@@ -17,7 +17,7 @@ bool allFinite(const Eigen::MatrixBase<Derived>& m) {
 // A = (A + A') / 2 in place: forced symmetry after every predict and update (NOTES section 6:
 // without it the asymmetric part grows about 1.3x a step and P reaches NaN).
 template <typename T, int N>
-void symmetrize(Eigen::Matrix<T, N, N>& A) {
+[[gnu::always_inline]] inline void symmetrize(Eigen::Matrix<T, N, N>& A) {
   VSE_UNROLL for (int i = 0; i < N; ++i) {
     VSE_UNROLL for (int j = i + 1; j < N; ++j) {
       const T v = T(0.5) * (A(i, j) + A(j, i));
@@ -121,7 +121,8 @@ void choleskySolveTransposed(const Eigen::Matrix<T, N, N>& L, const Eigen::Matri
 // D = diag(sqrt(ceiling / A_ii)) (correlations kept), a diagonal below its floor is raised by
 // adding to it (adding a non-negative diagonal keeps definiteness). Returns true if it changed A.
 template <typename T, int N>
-bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling) {
+[[gnu::always_inline]] inline bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor,
+                                                 const T* ceiling) {
   using std::sqrt;
   bool changed = false;
   VSE_UNROLL for (int i = 0; i < N; ++i) {
@@ -147,16 +148,16 @@ bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling) 
 template <typename T, int N>
 bool isPositiveDefinite(const Eigen::Matrix<T, N, N>& A, T relative_margin = T(0)) {
   using std::sqrt;
-  Eigen::Matrix<T, N, N> L = Eigen::Matrix<T, N, N>::Zero();
+  T L[N][N];  // lower triangle only
   VSE_UNROLL for (int j = 0; j < N; ++j) {
     T d = A(j, j);
-    VSE_UNROLL for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    VSE_UNROLL for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
     if (!(d > relative_margin * A(j, j)) || !(d > T(0)) || !std::isfinite(d)) return false;
-    L(j, j) = sqrt(d);
+    L[j][j] = sqrt(d);
     VSE_UNROLL for (int i = j + 1; i < N; ++i) {
       T s = A(i, j);
-      VSE_UNROLL for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
-      L(i, j) = s / L(j, j);
+      VSE_UNROLL for (int k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
+      L[i][j] = s / L[j][j];
     }
   }
   return true;

@@ -74,7 +74,7 @@ inline constexpr double kDefinitenessMargin = 1e-4;
 namespace detail {
 
 template <typename T, int M>
-void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
+[[gnu::always_inline]] inline void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
   if (mask == (1u << M) - 1u) return;  // every row fused: nothing to mask
   for (int i = 0; i < M; ++i) {
     for (int j = 0; j < M; ++j) {
@@ -85,8 +85,9 @@ void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
 
 // Copies the fused block of `candidate` into R, leaving the rest of R as it was.
 template <typename T, int M>
-void mergeFused(Eigen::Matrix<T, M, M>& R, const Eigen::Matrix<T, M, M>& candidate,
-                std::uint8_t mask) {
+[[gnu::always_inline]] inline void mergeFused(Eigen::Matrix<T, M, M>& R,
+                                              const Eigen::Matrix<T, M, M>& candidate,
+                                              std::uint8_t mask) {
   if (mask == (1u << M) - 1u) {
     R = candidate;
     return;
@@ -100,7 +101,8 @@ void mergeFused(Eigen::Matrix<T, M, M>& R, const Eigen::Matrix<T, M, M>& candida
 
 // Floors and ceilings (linalg.hpp clampDiagonal), kNoiseClamped if they changed A.
 template <typename T, int N>
-void bound(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling, std::uint32_t& faults) {
+[[gnu::always_inline]] inline void bound(Eigen::Matrix<T, N, N>& A, const T* floor,
+                                         const T* ceiling, std::uint32_t& faults) {
   if (clampDiagonal(A, floor, ceiling)) faults |= kNoiseClamped;
 }
 
@@ -117,7 +119,7 @@ bool boundAndCheck(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling,
 }
 
 template <typename T, int N>
-Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
+[[gnu::always_inline]] inline Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
   Eigen::Matrix<T, N, N> D = Eigen::Matrix<T, N, N>::Zero();
   D.diagonal() = A.diagonal();
   return D;
@@ -125,8 +127,8 @@ Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
 
 // Kr A Kr' (the identity when the record carries no Kr).
 template <typename T, int N, int M>
-Eigen::Matrix<T, M, M> measurementGainProduct(const InnovationRecord<T, N, M>& in,
-                                              const Eigen::Matrix<T, M, M>& A) {
+[[gnu::always_inline]] inline Eigen::Matrix<T, M, M> measurementGainProduct(
+    const InnovationRecord<T, N, M>& in, const Eigen::Matrix<T, M, M>& A) {
   if (in.Kr == nullptr) return A;
   return *in.Kr * A * in.Kr->transpose();
 }
@@ -149,7 +151,10 @@ class CovarianceMatching {
  public:
   static constexpr AdaptationKind kKind = AdaptationKind::kCovarianceMatching;
 
-  void setForgetting(T b) { b_ = b; }
+  void setForgetting(T b) {
+    b_ = b;
+    one_minus_b_ = T(1) - b;
+  }
   void reset() {
     b_pow_ = b_;
     count_ = 0;
@@ -161,18 +166,29 @@ class CovarianceMatching {
     using MatM = Eigen::Matrix<T, M, M>;
     using MatN = Eigen::Matrix<T, N, N>;
     // Eq 53: d_k = (1 - b) / (1 - b^(k+1)); b^(k+1) kept as a running product.
-    const T d = (T(1) - b_) / (T(1) - b_pow_);
+    const T d = one_minus_b_ / (T(1) - b_pow_);
     b_pow_ *= b_;
     ++count_;
 
     std::uint32_t faults = 0;
-    MatM diff = in.e * in.e.transpose() - in.S;  // X - S
+    MatM diff;  // X - S = e e' - S, exactly symmetric: one triangle computed
+    VSE_UNROLL for (int j = 0; j < M; ++j) {
+      VSE_UNROLL for (int i = 0; i <= j; ++i) diff(j, i) = diff(i, j) =
+          in.e(i) * in.e(j) - in.S(i, j);
+    }
     detail::maskSymmetric(diff, in.mask);
 
     // R + d Kr (X - S) Kr' is exactly symmetric without Kr: symmetrize() would not change it.
     const bool r_symmetric = in.Kr == nullptr;
     MatM r_new = R;
-    detail::mergeFused<T, M>(r_new, R + d * detail::measurementGainProduct(in, diff), in.mask);
+    if (r_symmetric && in.allFused()) {
+      VSE_UNROLL for (int j = 0; j < M; ++j) {
+        VSE_UNROLL for (int i = 0; i <= j; ++i) r_new(j, i) = r_new(i, j) =
+            R(i, j) + d * diff(i, j);
+      }
+    } else {
+      detail::mergeFused<T, M>(r_new, R + d * detail::measurementGainProduct(in, diff), in.mask);
+    }
     if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
       // Eq 56: R+ = (1-d) R + d (diag(e e') + H P- H'), with H P- H' = S - R.
       MatM hph = in.S - R;
@@ -205,6 +221,7 @@ class CovarianceMatching {
 
  private:
   T b_ = T(0.997);
+  T one_minus_b_ = T(1) - T(0.997);
   T b_pow_ = T(0.997);
   std::uint32_t count_ = 0;
 };
@@ -253,7 +270,16 @@ class MaximumLikelihoodWindow {
 
     std::uint32_t faults = 0;
     const bool r_symmetric = in.Kr == nullptr;  // R + (Cv - S) needs no symmetrisation
-    const MatM r_candidate = R + detail::measurementGainProduct(in, diff);
+    const bool all = usable == InnovationRecord<T, N, M>::kAllRows;
+    MatM r_candidate;
+    if (r_symmetric && all) {  // the usual case: one triangle
+      VSE_UNROLL for (int j = 0; j < M; ++j) {
+        VSE_UNROLL for (int i = 0; i <= j; ++i) r_candidate(j, i) = r_candidate(i, j) =
+            R(i, j) + diff(i, j);
+      }
+    } else {
+      r_candidate = R + detail::measurementGainProduct(in, diff);
+    }
     MatM r_new = R;
     detail::mergeFused<T, M>(r_new, r_candidate, usable);
     if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
@@ -262,8 +288,7 @@ class MaximumLikelihoodWindow {
       detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
       // With every row usable r_new is now diagonal with floored entries; otherwise the kept
       // part of the old R may be too correlated with the new diagonal.
-      if (usable != InnovationRecord<T, N, M>::kAllRows &&
-          !isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
+      if (!all && !isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
         r_new = detail::diagonalOf(r_new);
         detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
       }
@@ -288,7 +313,7 @@ class MaximumLikelihoodWindow {
     e_[head_] = e;
     mask_[head_] = mask;
     accumulate(e, mask, T(1));
-    head_ = (head_ + 1) % Window;
+    if (++head_ == Window) head_ = 0;
     if (filled_ < Window) ++filled_;
     if (head_ == 0) {  // recompute from the stored window: no drift from add/subtract
       sum_.setZero();
