@@ -17,7 +17,7 @@ bool allFinite(const Eigen::MatrixBase<Derived>& m) {
 // A = (A + A') / 2 in place: forced symmetry after every predict and update (NOTES section 6:
 // without it the asymmetric part grows about 1.3x a step and P reaches NaN).
 template <typename T, int N>
-[[gnu::always_inline]] inline void symmetrize(Eigen::Matrix<T, N, N>& A) {
+void symmetrize(Eigen::Matrix<T, N, N>& A) {
   VSE_UNROLL for (int i = 0; i < N; ++i) {
     VSE_UNROLL for (int j = i + 1; j < N; ++j) {
       const T v = T(0.5) * (A(i, j) + A(j, i));
@@ -121,7 +121,7 @@ void choleskySolveTransposed(const Eigen::Matrix<T, N, N>& L, const Eigen::Matri
 // D = diag(sqrt(ceiling / A_ii)) (correlations kept), a diagonal below its floor is raised by
 // adding to it (adding a non-negative diagonal keeps definiteness). Returns true if it changed A.
 template <typename T, int N>
-[[gnu::always_inline]] inline bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor,
+bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor,
                                                  const T* ceiling) {
   using std::sqrt;
   bool changed = false;

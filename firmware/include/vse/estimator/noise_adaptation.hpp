@@ -73,12 +73,29 @@ inline constexpr double kDefinitenessMargin = 1e-4;
 
 namespace detail {
 
+// The helpers below have an inlined fast path for the usual step, in which every row was fused,
+// and keep their general loops out of line (the bare-metal images' flash, docs/targets.md).
 template <typename T, int M>
-[[gnu::always_inline]] inline void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
-  if (mask == (1u << M) - 1u) return;  // every row fused: nothing to mask
+void maskSymmetricRows(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
   for (int i = 0; i < M; ++i) {
     for (int j = 0; j < M; ++j) {
       if (((mask >> i) & 1u) == 0 || ((mask >> j) & 1u) == 0) A(i, j) = T(0);
+    }
+  }
+}
+
+// Zeroes the rows and columns of A that are not in mask.
+template <typename T, int M>
+[[gnu::always_inline]] inline void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
+  if (mask != (1u << M) - 1u) maskSymmetricRows(A, mask);
+}
+
+template <typename T, int M>
+void mergeFusedRows(Eigen::Matrix<T, M, M>& R, const Eigen::Matrix<T, M, M>& candidate,
+                    std::uint8_t mask) {
+  for (int i = 0; i < M; ++i) {
+    for (int j = 0; j < M; ++j) {
+      if (((mask >> i) & 1u) != 0 && ((mask >> j) & 1u) != 0) R(i, j) = candidate(i, j);
     }
   }
 }
@@ -90,12 +107,8 @@ template <typename T, int M>
                                               std::uint8_t mask) {
   if (mask == (1u << M) - 1u) {
     R = candidate;
-    return;
-  }
-  for (int i = 0; i < M; ++i) {
-    for (int j = 0; j < M; ++j) {
-      if (((mask >> i) & 1u) != 0 && ((mask >> j) & 1u) != 0) R(i, j) = candidate(i, j);
-    }
+  } else {
+    mergeFusedRows(R, candidate, mask);
   }
 }
 
@@ -119,18 +132,24 @@ bool boundAndCheck(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling,
 }
 
 template <typename T, int N>
-[[gnu::always_inline]] inline Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
+inline Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
   Eigen::Matrix<T, N, N> D = Eigen::Matrix<T, N, N>::Zero();
   D.diagonal() = A.diagonal();
   return D;
 }
 
 // Kr A Kr' (the identity when the record carries no Kr).
+template <typename T, int M>
+Eigen::Matrix<T, M, M> congruence(const Eigen::Matrix<T, M, M>& G,
+                                  const Eigen::Matrix<T, M, M>& A) {
+  return G * A * G.transpose();
+}
+
 template <typename T, int N, int M>
 [[gnu::always_inline]] inline Eigen::Matrix<T, M, M> measurementGainProduct(
     const InnovationRecord<T, N, M>& in, const Eigen::Matrix<T, M, M>& A) {
   if (in.Kr == nullptr) return A;
-  return *in.Kr * A * in.Kr->transpose();
+  return congruence(*in.Kr, A);
 }
 
 }  // namespace detail
