@@ -172,7 +172,10 @@ if(VSE_VCAN_TESTS AND NOT CMAKE_CROSSCOMPILING)
     add_test(NAME vcan_${name}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
         ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_${name}.sh ${PROJECT_BINARY_DIR})
-    set_tests_properties(vcan_${name} PROPERTIES LABELS vcan TIMEOUT 300)
+    # PROCESSORS 2: ctest runs each of these real-time tests with no other test beside it (on
+    # 2 cores, a concurrent test once delayed user-mode Linux enough that vcan_faults saw the
+    # IMU go stale in the 4th cycle instead of the 3rd).
+    set_tests_properties(vcan_${name} PROPERTIES LABELS vcan TIMEOUT 300 PROCESSORS 2)
   endforeach()
 endif()
 

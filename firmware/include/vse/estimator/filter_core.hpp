@@ -298,9 +298,8 @@ class FilterCore {
     return false;
   }
 
-  // Resets after a non-finite state or an unrepairable P. kStateNonFinite says which of the two.
-  // x and P (one triangle) finite: v * 0 is 0 for a finite v and NaN otherwise, so one test of
-  // the sum replaces 20 (a sum of the values themselves could overflow).
+  // x finite, and x and P (one triangle) finite: v * 0 is 0 for a finite v and NaN otherwise,
+  // so one test of the sum replaces 20 (a sum of the values themselves could overflow).
   bool stateFinite() const {
     T s = T(0);
     VSE_UNROLL for (int j = 0; j < N; ++j) s += x_(j) * T(0);
@@ -315,6 +314,7 @@ class FilterCore {
     return s == T(0);
   }
 
+  // Resets after a non-finite state or an unrepairable P. kStateNonFinite says which of the two.
   void resetAfterFault(const Measurement& y) {
     const bool non_finite = !allFinite();
     StateVector x0 = x0_;

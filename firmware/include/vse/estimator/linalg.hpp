@@ -121,8 +121,7 @@ void choleskySolveTransposed(const Eigen::Matrix<T, N, N>& L, const Eigen::Matri
 // D = diag(sqrt(ceiling / A_ii)) (correlations kept), a diagonal below its floor is raised by
 // adding to it (adding a non-negative diagonal keeps definiteness). Returns true if it changed A.
 template <typename T, int N>
-bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor,
-                                                 const T* ceiling) {
+bool clampDiagonal(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling) {
   using std::sqrt;
   bool changed = false;
   VSE_UNROLL for (int i = 0; i < N; ++i) {

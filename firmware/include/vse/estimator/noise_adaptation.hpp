@@ -47,10 +47,9 @@ enum class AdaptationKind : std::uint8_t { kFixed, kCovarianceMatching, kMaximum
 
 template <typename T, int N, int M>
 struct InnovationRecord {
-  const Eigen::Matrix<T, M, 1>& e;  // innovation, zero in rows not fused
-  const Eigen::Matrix<T, M, M>& S;  // innovation covariance of fused rows (identity elsewhere)
-  const Eigen::Matrix<T, N, M>&
-      Kq;  // gain to the process-noise estimate (zero columns if not fused)
+  const Eigen::Matrix<T, M, 1>& e;   // innovation, zero in rows not fused
+  const Eigen::Matrix<T, M, M>& S;   // innovation covariance of fused rows (identity elsewhere)
+  const Eigen::Matrix<T, N, M>& Kq;  // gain to the process-noise estimate (zero if not fused)
   const Eigen::Matrix<T, M, M>* Kr;  // gain to the measurement-noise estimate; null: identity
   std::uint8_t mask;                 // fused rows
   static constexpr std::uint8_t kAllRows = static_cast<std::uint8_t>((1u << M) - 1u);

@@ -161,6 +161,9 @@ class SingleTrackModel {
     return f;
   }
 
+  // f, F, h and H are always inlined: in the EKF's step f and F (and h and H) then share one
+  // evaluation of the lateral forces, and the structural zeros of F and H fold away.
+
   // g(x, u), eq 14 (dynamic) or the kinematic form (file comment).
   [[gnu::always_inline]] State derivative(const Context& c, const State& x) const {
     State g;
