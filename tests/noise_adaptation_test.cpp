@@ -147,3 +147,40 @@ TEST(NoiseAdaptation, TracksAStepInR) {
 }
 
 }  // namespace
+
+namespace {
+
+// Nothing about a covariance that does not adapt may reach the status: R floors far above R0
+// would clamp every R candidate (kNoiseClamped), but with R known no candidate is computed.
+// Adapting R with the same floors shows that the bit is then set, so the first case can fail.
+template <typename Filter>
+int stepsWithNoiseFaults(bool adapt_q, bool adapt_r) {
+  const LinearModel<double> model;
+  estimator::FilterConfig c = test::linearConfig();
+  c.adapt_process_noise = adapt_q;
+  c.adapt_measurement_noise = adapt_r;
+  for (int i = 0; i < 3; ++i) c.bounds.r_floor[i] = 10.0 * c.r0[i];
+  Filter filter(model, c);
+  tools::GaussianNoise noise(5);
+  Vec5 x = Vec5::Zero();
+  int flagged = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector2d u(std::sin(0.05 * k), std::cos(0.03 * k));
+    x = model.A * x + model.B * u + test::sample<5>(noise, Mat5(Vec5(kTrueQ).asDiagonal()));
+    const Vec3 y = model.C * x + test::sample<3>(noise, Mat3(Vec3(kTrueR).asDiagonal()));
+    const auto& status = filter.step(u, estimator::MeasurementSample<double>::all(y));
+    if (status.has(estimator::kNoiseClamped) || status.has(estimator::kNoiseFallback)) ++flagged;
+  }
+  for (int i = 0; i < 3 && !adapt_r; ++i) EXPECT_EQ(filter.measurementNoise()(i, i), c.r0[i]);
+  for (int i = 0; i < 5 && !adapt_q; ++i) EXPECT_EQ(filter.processNoise()(i, i), c.q0[i]);
+  return flagged;
+}
+
+TEST(NoiseAdaptation, FaultBitsDescribeOnlyTheCovarianceThatAdapts) {
+  EXPECT_EQ((stepsWithNoiseFaults<CmEkf>(false, false)), 0);
+  EXPECT_EQ((stepsWithNoiseFaults<MlpEkf>(false, false)), 0);
+  EXPECT_GT((stepsWithNoiseFaults<CmEkf>(false, true)), 1000);
+  EXPECT_GT((stepsWithNoiseFaults<MlpEkf>(false, true)), 1000);
+}
+
+}  // namespace

@@ -196,44 +196,50 @@ class CovarianceMatching {
     }
     detail::maskSymmetric(diff, in.mask);
 
-    // R + d Kr (X - S) Kr' is exactly symmetric without Kr: symmetrize() would not change it.
-    const bool r_symmetric = in.Kr == nullptr;
-    MatM r_new = R;
-    if (r_symmetric && in.allFused()) {
-      VSE_UNROLL for (int j = 0; j < M; ++j) {
-        VSE_UNROLL for (int i = 0; i <= j; ++i) r_new(j, i) = r_new(i, j) =
-            R(i, j) + d * diff(i, j);
+    // Only the covariances that adapt are computed, so that the fault bits describe what was
+    // applied.
+    if (lim.adapt_r) {
+      // R + d Kr (X - S) Kr' is exactly symmetric without Kr: symmetrize() would not change it.
+      const bool r_symmetric = in.Kr == nullptr;
+      MatM r_new = R;
+      if (r_symmetric && in.allFused()) {
+        VSE_UNROLL for (int j = 0; j < M; ++j) {
+          VSE_UNROLL for (int i = 0; i <= j; ++i) r_new(j, i) = r_new(i, j) =
+              R(i, j) + d * diff(i, j);
+        }
+      } else {
+        detail::mergeFused<T, M>(r_new, R + d * detail::measurementGainProduct(in, diff), in.mask);
       }
-    } else {
-      detail::mergeFused<T, M>(r_new, R + d * detail::measurementGainProduct(in, diff), in.mask);
+      if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
+        // Eq 56: R+ = (1-d) R + d (diag(e e') + H P- H'), with H P- H' = S - R.
+        MatM hph = in.S - R;
+        detail::maskSymmetric(hph, in.mask);
+        MatM eet = in.e * in.e.transpose();
+        r_new = R;
+        detail::mergeFused<T, M>(r_new, (T(1) - d) * R + d * (detail::diagonalOf(eet) + hph),
+                                 in.mask);
+        // Symmetric, and positive semidefinite by construction: bounds only.
+        detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
+        faults |= kNoiseFallback;
+      }
+      R = r_new;
     }
-    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
-      // Eq 56: R+ = (1-d) R + d (diag(e e') + H P- H'), with H P- H' = S - R.
-      MatM hph = in.S - R;
-      detail::maskSymmetric(hph, in.mask);
-      MatM eet = in.e * in.e.transpose();
-      r_new = R;
-      detail::mergeFused<T, M>(r_new, (T(1) - d) * R + d * (detail::diagonalOf(eet) + hph),
-                               in.mask);
-      detail::bound(r_new, lim.r_floor, lim.r_ceiling,
-                    faults);  // symmetric, and PSD by construction
-      faults |= kNoiseFallback;
+    if (lim.adapt_q) {
+      MatN q_new = Q + d * in.Kq * diff * in.Kq.transpose();
+      if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
+        // Eq 57: Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
+        const Eigen::Matrix<T, N, 1> ke = in.Kq * in.e;
+        MatN kek = ke * ke.transpose();
+        MatM s_fused = in.S;
+        detail::maskSymmetric(s_fused, in.mask);
+        q_new =
+            (T(1) - d) * Q + d * (detail::diagonalOf(kek) + in.Kq * s_fused * in.Kq.transpose());
+        symmetrize(q_new);
+        detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);  // PSD by construction
+        faults |= kNoiseFallback;
+      }
+      Q = q_new;
     }
-
-    MatN q_new = Q + d * in.Kq * diff * in.Kq.transpose();
-    if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
-      // Eq 57: Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
-      const Eigen::Matrix<T, N, 1> ke = in.Kq * in.e;
-      MatN kek = ke * ke.transpose();
-      MatM s_fused = in.S;
-      detail::maskSymmetric(s_fused, in.mask);
-      q_new = (T(1) - d) * Q + d * (detail::diagonalOf(kek) + in.Kq * s_fused * in.Kq.transpose());
-      symmetrize(q_new);
-      detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);  // PSD by construction
-      faults |= kNoiseFallback;
-    }
-    if (lim.adapt_r) R = r_new;
-    if (lim.adapt_q) Q = q_new;
     return faults;
   }
 
@@ -287,41 +293,44 @@ class MaximumLikelihoodWindow {
     detail::maskSymmetric(diff, usable);
 
     std::uint32_t faults = 0;
-    const bool r_symmetric = in.Kr == nullptr;  // R + (Cv - S) needs no symmetrisation
-    const bool all = usable == InnovationRecord<T, N, M>::kAllRows;
-    MatM r_candidate;
-    if (r_symmetric && all) {  // the usual case: one triangle
-      VSE_UNROLL for (int j = 0; j < M; ++j) {
-        VSE_UNROLL for (int i = 0; i <= j; ++i) r_candidate(j, i) = r_candidate(i, j) =
-            R(i, j) + diff(i, j);
+    if (lim.adapt_r) {                            // as in CM: only what adapts is computed
+      const bool r_symmetric = in.Kr == nullptr;  // R + (Cv - S) needs no symmetrisation
+      const bool all = usable == InnovationRecord<T, N, M>::kAllRows;
+      MatM r_candidate;
+      if (r_symmetric && all) {  // the usual case: one triangle
+        VSE_UNROLL for (int j = 0; j < M; ++j) {
+          VSE_UNROLL for (int i = 0; i <= j; ++i) r_candidate(j, i) = r_candidate(i, j) =
+              R(i, j) + diff(i, j);
+        }
+      } else {
+        r_candidate = R + detail::measurementGainProduct(in, diff);
       }
-    } else {
-      r_candidate = R + detail::measurementGainProduct(in, diff);
-    }
-    MatM r_new = R;
-    detail::mergeFused<T, M>(r_new, r_candidate, usable);
-    if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
-      r_new = R;
-      detail::mergeFused<T, M>(r_new, detail::diagonalOf(r_candidate), usable);
-      detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
-      // With every row usable r_new is now diagonal with floored entries; otherwise the kept
-      // part of the old R may be too correlated with the new diagonal.
-      if (!all && !isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
-        r_new = detail::diagonalOf(r_new);
+      MatM r_new = R;
+      detail::mergeFused<T, M>(r_new, r_candidate, usable);
+      if (!detail::boundAndCheck(r_new, lim.r_floor, lim.r_ceiling, faults, r_symmetric)) {
+        r_new = R;
+        detail::mergeFused<T, M>(r_new, detail::diagonalOf(r_candidate), usable);
         detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
+        // With every row usable r_new is now diagonal with floored entries; otherwise the kept
+        // part of the old R may be too correlated with the new diagonal.
+        if (!all && !isPositiveDefinite(r_new, T(kDefinitenessMargin))) {
+          r_new = detail::diagonalOf(r_new);
+          detail::bound(r_new, lim.r_floor, lim.r_ceiling, faults);
+        }
+        faults |= kNoiseFallback;
       }
-      faults |= kNoiseFallback;
+      R = r_new;
     }
-
-    const MatN q_candidate = Q + in.Kq * diff * in.Kq.transpose();
-    MatN q_new = q_candidate;
-    if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
-      q_new = detail::diagonalOf(q_candidate);  // positive definite once floored
-      detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);
-      faults |= kNoiseFallback;
+    if (lim.adapt_q) {
+      const MatN q_candidate = Q + in.Kq * diff * in.Kq.transpose();
+      MatN q_new = q_candidate;
+      if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
+        q_new = detail::diagonalOf(q_candidate);  // positive definite once floored
+        detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);
+        faults |= kNoiseFallback;
+      }
+      Q = q_new;
     }
-    if (lim.adapt_r) R = r_new;
-    if (lim.adapt_q) Q = q_new;
     return faults;
   }
 
