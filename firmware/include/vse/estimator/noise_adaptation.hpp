@@ -137,13 +137,14 @@ inline Eigen::Matrix<T, N, N> diagonalOf(const Eigen::Matrix<T, N, N>& A) {
   return D;
 }
 
-// Kr A Kr' (the identity when the record carries no Kr).
+// G A G'.
 template <typename T, int M>
 Eigen::Matrix<T, M, M> congruence(const Eigen::Matrix<T, M, M>& G,
                                   const Eigen::Matrix<T, M, M>& A) {
   return G * A * G.transpose();
 }
 
+// Kr A Kr', or A itself when the record carries no Kr (the identity).
 template <typename T, int N, int M>
 [[gnu::always_inline]] inline Eigen::Matrix<T, M, M> measurementGainProduct(
     const InnovationRecord<T, N, M>& in, const Eigen::Matrix<T, M, M>& A) {
