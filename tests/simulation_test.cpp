@@ -204,19 +204,26 @@ TEST(Simulator, BiasAndScaleErrorsAreApplied) {
 }
 
 TEST(Simulator, MatchedTruthIsTheEstimatorsModel) {
-  // Noise-free matched data: the estimator's measurement model reproduces ay exactly.
-  const Maneuver m = builtIn("sine");
-  tools::SimulationConfig c;
-  c.truth = tools::TruthMode::kMatched;
-  c.noise = {0, 0, 0, 0, 0};
-  const auto s = tools::simulate(m, c);
-  const model::SingleTrackModel<double> model(c.car, model::ModelOptions{});
-  for (std::size_t k = 0; k < s.size(); k += 97) {
-    const auto ctx = model.context({s[k].delta_true, m.at(s[k].t).ax}, s[k].vx_true,
-                                   model::LateralMode::kDynamic);
-    const model::SingleTrackModel<double>::State x(s[k].vx_true, s[k].vy_true, s[k].r_true,
-                                                   s[k].fxf_true, s[k].fxr_true);
-    EXPECT_NEAR(model.lateralAcceleration(ctx, x), s[k].ay_true, 1e-9);
+  // Noise-free matched data: the estimator, given the logged sensor inputs (delta, ax), computes
+  // the logged ay and ax from the true state exactly. The estimator's load transfer uses the
+  // accelerometer's ax, so the truth's must too; the J-turn (Fyf sin(delta) / m about
+  // 1.5 m/s^2) is where a truth using the driver's demand instead differs by 0.5 m/s^2 in ay.
+  for (const char* name : {"sine", "jturn"}) {
+    const Maneuver m = builtIn(name);
+    tools::SimulationConfig c;
+    c.truth = tools::TruthMode::kMatched;
+    c.noise = {0, 0, 0, 0, 0};
+    const auto s = tools::simulate(m, c);
+    const model::SingleTrackModel<double> model(c.car, model::ModelOptions{});
+    for (std::size_t k = 0; k < s.size(); k += 97) {
+      const auto ctx =
+          model.context({s[k].delta, s[k].ax}, s[k].vx_true, model::LateralMode::kDynamic);
+      const model::SingleTrackModel<double>::State x(s[k].vx_true, s[k].vy_true, s[k].r_true,
+                                                     s[k].fxf_true, s[k].fxr_true);
+      EXPECT_NEAR(model.lateralAcceleration(ctx, x), s[k].ay, 1e-9) << name << " t " << s[k].t;
+      EXPECT_NEAR(model.derivative(ctx, x)(0) - x(1) * x(2), s[k].ax, 1e-9)
+          << name << " t " << s[k].t;
+    }
   }
 }
 

@@ -33,6 +33,13 @@ class MagicFormulaTruth {
 
 // The estimator's own model as the truth. Axle forces as in the Magic Formula truth (the same
 // split of m * ax), without a friction limit.
+//
+// The estimator computes its load transfer (eq 9) from the accelerometer's ax, which is the
+// body-frame acceleration dVx - Vy r = (Fxf cos(delta) - Fyf sin(delta) + Fxr) / m, not the
+// driver's demand. So the matched truth does too: it solves that small algebraic loop (the
+// demand is the first guess) instead of using the demand. With the demand, a J-turn's
+// -Fyf sin(delta) / m of about 1.5 m/s^2 shifted the axle loads by some 600 N, the stiffness by
+// 7 %, and the "matched" estimator's beta by 5e-3 rad.
 class MatchedTruth {
  public:
   using Model = model::SingleTrackModel<double>;
@@ -43,9 +50,8 @@ class MatchedTruth {
   TruthSnapshot snapshot(const DriverInput& in) const {
     const Model::State x = withForces(x_, in);
     const Model::Context ctx = context(in, x);
-    const Model::State g = model_.derivative(ctx, x);
-    const double ax = g(0) - x(1) * x(2);  // body-frame acceleration: dVx - Vy r
-    return {x(0), x(1), x(2), x(3), x(4), ax, model_.lateralAcceleration(ctx, x)};
+    return {
+        x(0), x(1), x(2), x(3), x(4), bodyAcceleration(ctx, x), model_.lateralAcceleration(ctx, x)};
   }
   void step(const DriverInput& in, double h) {
     const Model::State x = withForces(x_, in);
@@ -58,8 +64,24 @@ class MatchedTruth {
   }
 
  private:
+  // What an accelerometer at the CG reads along the body x axis: dVx - Vy r.
+  double bodyAcceleration(const Model::Context& ctx, const Model::State& x) const {
+    return model_.derivative(ctx, x)(0) - x(1) * x(2);
+  }
+  // The context whose load transfer uses the body acceleration it produces. The fixed point
+  // contracts by about sin(delta) * h / L * (dC/dFz) * alpha per iteration (1e-3 and less), so
+  // a few iterations reach it to rounding (8 caps a rounding oscillation).
   Model::Context context(const DriverInput& in, const Model::State& x) const {
-    return model_.context(Model::Input(in.delta, in.ax), x(0), model::LateralMode::kDynamic);
+    double a = in.ax;
+    Model::Context ctx =
+        model_.context(Model::Input(in.delta, a), x(0), model::LateralMode::kDynamic);
+    for (int i = 0; i < 8; ++i) {
+      const double next = bodyAcceleration(ctx, x);
+      if (next == a) break;
+      a = next;
+      ctx = model_.context(Model::Input(in.delta, a), x(0), model::LateralMode::kDynamic);
+    }
+    return ctx;
   }
   Model::State withForces(Model::State x, const DriverInput& in) const {
     const double total = mass_ * in.ax;

@@ -414,8 +414,8 @@ int main(int argc, char** argv) {
           "change), "
           "median of 11 repetitions, double precision, this build (release preset, g++ -O2) on "
           "this "
-          "2-core machine; wall-clock figures are noisy here (docs/benchmarks.md will carry the "
-          "callgrind counts). The paper reports 62-107 s per simulation in MATLAB.\n\n"
+          "2-core machine; wall-clock figures are noisy here (docs/benchmarks.md has the "
+          "callgrind instruction counts). The paper reports 62-107 s per simulation in MATLAB.\n\n"
        << "| technique | per run (ms) | per step (µs) |\n|---|---|---|\n";
     for (int t = 0; t < 6; ++t) {
       std::vector<double> ms;
