@@ -8,13 +8,15 @@
 // deviations from the central point, which is algebraically the same as eq 39-44 but does not
 // lose digits to the huge cancelling weights of small alpha (the paper's alpha = 0.005 gives
 // W0m of about -4e4). The covariance update is eq 47 with the sign corrected, in Joseph form
-// (josephUpdate); P is symmetrised after predict and update, and a P that fails its Cholesky
-// factorisation gets a relative diagonal jitter (kCovarianceRepaired) or, failing that, a reset.
+// (below); sample covariances and the update compute one triangle, so P stays exactly symmetric,
+// and a P that fails its Cholesky factorisation gets a relative diagonal jitter
+// (kCovarianceRepaired) or, failing that, a reset.
 #pragma once
 
 #include <cmath>
 
 #include "vse/estimator/filter_core.hpp"
+#include "vse/estimator/structured.hpp"
 
 namespace vse::estimator {
 
@@ -62,30 +64,58 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
     return this->fromSI(this->model_.transition(ctx, this->toSI(z), this->dt_));
   }
 
-  // Eq 47 with its sign corrected, P = P- - K S K', evaluated in Joseph form so that rounding
-  // cannot make it indefinite (float lost definiteness here near standstill, where Vx and the
-  // forces are almost perfectly correlated): with the statistical linearisation
-  // H = Pxy' P-^-1 and R_eff = S - H P- H' (R plus the measurement spread that H does not
-  // explain), (I - K H) P- (I - K H)' + K R_eff K' equals P- - K S K' exactly in exact
-  // arithmetic and is a sum of positive semidefinite terms.
-  void josephUpdate(const GainMatrix& K, const GainMatrix& Pxy, const GateResult& g,
-                    const StateMatrix& L_prior) {
-    GainMatrix Ht = Pxy;  // P-^-1 Pxy = H'
-    choleskySolve(L_prior, Ht);
-    const Eigen::Matrix<T, M, N> H = Ht.transpose();
-    MeasurementMatrix R_eff = g.S - H * this->P_ * Ht;
-    detail::maskSymmetric(R_eff, g.mask);
-    symmetrize(R_eff);
-    StateMatrix IKH = -K * H;
-    IKH.diagonal().array() += T(1);
-    this->P_ = IKH * this->P_ * IKH.transpose() + K * R_eff * K.transpose();
+  // The sigma points x +- gamma L(:, c) (eq 33, 37). L is lower triangular: column c has no
+  // entries above row c.
+  [[gnu::always_inline]] void sigmaPair(const StateMatrix& L, int c, StateVector& plus,
+                                        StateVector& minus) const {
+    plus = this->x_;
+    minus = this->x_;
+    VSE_UNROLL for (int r = c; r < N; ++r) {
+      const T s = gamma_ * L(r, c);
+      plus(r) += s;
+      minus(r) -= s;
+    }
   }
 
-  // Cholesky factor of P; if rounding cost P its definiteness, the core's relative jitter
-  // repairs it (kCovarianceRepaired); failing that the filter resets (the step ends there).
+  // The weighted mean of the points' images v (eq 39, 42), as the central image plus
+  // wi sum_i (v_i - v_0), and the deviations sampleCovariance takes: d[0] = mean - v_0,
+  // d[i] = v_i - mean.
+  template <int K>
+  [[gnu::always_inline]] Eigen::Matrix<T, K, 1> meanAndDeviations(
+      const Eigen::Matrix<T, K, 1> (&v)[kSigmaPoints], T (&d)[kSigmaPoints][K]) const {
+    Eigen::Matrix<T, K, 1> dev = Eigen::Matrix<T, K, 1>::Zero();
+    for (int i = 1; i < kSigmaPoints; ++i) dev += v[i] - v[0];
+    dev *= wi_;
+    const Eigen::Matrix<T, K, 1> mean = v[0] + dev;
+    VSE_UNROLL for (int k = 0; k < K; ++k) d[0][k] = dev(k);
+    for (int i = 1; i < kSigmaPoints; ++i) {
+      VSE_UNROLL for (int k = 0; k < K; ++k) d[i][k] = v[i](k) - mean(k);
+    }
+    return mean;
+  }
+
+  // One triangle of wc0 d0 d0' + wi sum_i di di' + A (eq 40, 43), mirrored: exactly symmetric.
+  // d[0] is the mean's deviation from the central point, d[i] point i's from the mean.
+  template <int K>
+  [[gnu::always_inline]] void sampleCovariance(const T (&d)[kSigmaPoints][K],
+                                               const Eigen::Matrix<T, K, K>& A,
+                                               Eigen::Matrix<T, K, K>& out) const {
+    VSE_UNROLL for (int c = 0; c < K; ++c) {
+      VSE_UNROLL for (int r = 0; r <= c; ++r) {
+        T s = T(0);
+        for (int i = 1; i < kSigmaPoints; ++i) s += d[i][r] * d[i][c];
+        out(r, c) = wc0_ * d[0][r] * d[0][c] + wi_ * s + A(r, c);
+      }
+    }
+    mirrorUpper(out);
+  }
+
+  // Cholesky factor of P (lower triangle only: the upper one is never read); if rounding cost P its
+  // definiteness, the core's relative jitter repairs it (kCovarianceRepaired); failing that the
+  // filter resets (the step ends there).
   bool factorCovariance(StateMatrix& L, const Measurement& y) {
-    if (cholesky(this->P_, L)) return true;
-    if (this->repairCovariance() && cholesky(this->P_, L)) return true;
+    if (choleskyLower(this->P_, L)) return true;
+    if (this->repairCovariance() && choleskyLower(this->P_, L)) return true;
     this->resetAfterFault(y);
     this->status_.faults |= kPredictOnly;
     return false;
@@ -127,67 +157,63 @@ template <typename T, template <typename> class ModelT, template <typename, int,
 auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
   const auto ctx = this->beginStep(u);
 
-  // Sigma points of the posterior (eq 33, 37), propagated through f (eq 38).
+  // Sigma points of the posterior, propagated through f (eq 38).
   StateMatrix L;
   if (!factorCovariance(L, y)) return this->status_;
   StateVector chi[kSigmaPoints];
+  StateVector plus, minus;
   chi[0] = propagate(ctx, this->x_);
-  for (int i = 0; i < N; ++i) {
-    chi[1 + i] = propagate(ctx, this->x_ + gamma_ * L.col(i));
-    chi[1 + N + i] = propagate(ctx, this->x_ - gamma_ * L.col(i));
+  VSE_UNROLL for (int c = 0; c < N; ++c) {
+    sigmaPair(L, c, plus, minus);
+    chi[1 + c] = propagate(ctx, plus);
+    chi[1 + N + c] = propagate(ctx, minus);
   }
-  // Eq 39-40.
-  StateVector mean_dev = StateVector::Zero();
-  for (int i = 1; i < kSigmaPoints; ++i) mean_dev += wi_ * (chi[i] - chi[0]);
-  const StateVector x_pred = chi[0] + mean_dev;
-  StateMatrix P = wc0_ * mean_dev * mean_dev.transpose();
-  for (int i = 1; i < kSigmaPoints; ++i) {
-    const StateVector d = chi[i] - x_pred;
-    P += wi_ * d * d.transpose();
-  }
-  this->x_ = x_pred;
-  this->P_ = P + this->Q_;
-  symmetrize(this->P_);
+  // Eq 39-40, as deviations from the central point; P- = sample covariance + Q.
+  T d[kSigmaPoints][N];
+  this->x_ = meanAndDeviations(chi, d);
+  sampleCovariance(d, this->Q_, this->P_);
 
   const std::uint8_t available = this->availableMask(y);
   if (available != 0) {
     // Redraw around the prediction, so the update sees Q; through h (eq 41).
     if (!factorCovariance(L, y)) return this->status_;
-    StateVector sigma[kSigmaPoints];
     MeasurementVector gam[kSigmaPoints];
-    sigma[0] = this->x_;
-    for (int i = 0; i < N; ++i) {
-      sigma[1 + i] = this->x_ + gamma_ * L.col(i);
-      sigma[1 + N + i] = this->x_ - gamma_ * L.col(i);
+    gam[0] = this->model_.measure(ctx, this->toSI(this->x_));
+    VSE_UNROLL for (int c = 0; c < N; ++c) {
+      sigmaPair(L, c, plus, minus);
+      gam[1 + c] = this->model_.measure(ctx, this->toSI(plus));
+      gam[1 + N + c] = this->model_.measure(ctx, this->toSI(minus));
     }
-    for (int i = 0; i < kSigmaPoints; ++i) {
-      gam[i] = this->model_.measure(ctx, this->toSI(sigma[i]));
+    // Eq 42-44, as deviations. The state deviations of the redrawn points are +-gamma L(:, c),
+    // so Pxy = wi gamma sum_c L(:, c) (dy(+c) - dy(-c))'; it is kept transposed (M x N), in the
+    // place the EKF's H P takes (K = Pxy S^-1 = (S^-1 Pxy')').
+    T dy[kSigmaPoints][M];
+    const MeasurementVector y_pred = meanAndDeviations(gam, dy);
+    MeasurementMatrix S;  // exactly symmetric, as the EKF's: the noise adaptation relies on it
+    sampleCovariance(dy, this->R_, S);
+    Eigen::Matrix<T, M, N> PxyT;
+    const T w = wi_ * gamma_;
+    VSE_UNROLL for (int m = 0; m < M; ++m) {
+      VSE_UNROLL for (int r = 0; r < N; ++r) {
+        T s = T(0);
+        VSE_UNROLL for (int c = 0; c <= r; ++c) s += L(r, c) * (dy[1 + c][m] - dy[1 + N + c][m]);
+        PxyT(m, r) = w * s;
+      }
     }
-    // Eq 42-44.
-    MeasurementVector y_dev = MeasurementVector::Zero();
-    for (int i = 1; i < kSigmaPoints; ++i) y_dev += wi_ * (gam[i] - gam[0]);
-    const MeasurementVector y_pred = gam[0] + y_dev;
-    MeasurementMatrix S = wc0_ * y_dev * y_dev.transpose() + this->R_;
-    GainMatrix Pxy = GainMatrix::Zero();  // the central point adds nothing: sigma[0] = x-
-    for (int i = 1; i < kSigmaPoints; ++i) {
-      const MeasurementVector dy = gam[i] - y_pred;
-      S += wi_ * dy * dy.transpose();
-      Pxy += wi_ * (sigma[i] - this->x_) * dy.transpose();
-    }
-    symmetrize(S);  // exactly symmetric, as the EKF's: the noise adaptation relies on it
     const MeasurementVector e = y.value - y_pred;
     const GateResult g = this->gate(e, S, available);
     if (g.mask != 0) {
-      for (int i = 0; i < M; ++i) {
-        if (((g.mask >> i) & 1u) == 0) Pxy.col(i).setZero();
+      for (int m = 0; m < M; ++m) {
+        if (((g.mask >> m) & 1u) == 0) PxyT.row(m).setZero();
       }
-      // Eq 45: K = Pxy S^-1, as K' = S^-1 Pxy'.
-      Eigen::Matrix<T, M, N> Kt = Pxy.transpose();
-      choleskySolve(g.L, Kt);
-      const GainMatrix K = Kt.transpose();
+      GainMatrix K;  // eq 45
+      choleskySolveTransposed(g.L, PxyT, K);
       this->x_ += K * g.e;  // eq 46
-      josephUpdate(K, Pxy, g, L);
-      symmetrize(this->P_);
+      // Eq 47 with its sign corrected, P = P- - K S K', in Joseph form: with the statistical
+      // linearisation H = Pxy' P-^-1, (I - K H) P- (I - K H)' + K (S - H P- H') K' expands to
+      // P- - K Pxy' - Pxy K' + K S K', which is the EKF's expanded Joseph form with H P- = Pxy'
+      // (structured.hpp; it keeps the first-order insensitivity to an error in K).
+      josephUpdate(this->P_, K, PxyT, g.S);
       adaptAfterUpdate(g, K, L);
     }
   }
