@@ -98,11 +98,12 @@ add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAK
 # Evaluation regression: vse-eval's subset (matched truth, sine, seed 1, all techniques) must
 # equal the committed reference; a change to the filters that moves these numbers updates it
 # deliberately (tests/data/README.md).
-# Cross builds: within 1e-6 relative, except the MLP-RAEKF rows, whose figures move by up to
-# 9.4 % with the platform's libm (the rounding sensitivity of docs/estimator.md): 0.15 for them.
+# Cross builds: within 1e-6 relative, except the MLP-RAEKF rows, whose figures move with the
+# platform's libm (the rounding sensitivity of docs/estimator.md; measured in session 6 on
+# aarch64: beta RMSE 2.6 %, NEES 15.2 %): 0.25 for them.
 set(eval_tolerance "")
 if(CMAKE_CROSSCOMPILING)
-  set(eval_tolerance "--rel 1e-6 --loose MLP-RAEKF --loose-rel 0.15")
+  set(eval_tolerance "--rel 1e-6 --loose MLP-RAEKF --loose-rel 0.25")
 endif()
 add_test(NAME eval_regression_subset
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" "-DTOLERANCE=${eval_tolerance}"

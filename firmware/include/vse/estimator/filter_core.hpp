@@ -31,7 +31,6 @@ class FilterCore {
   using Model = ModelT<T>;
   static constexpr int N = Model::kStates;
   static constexpr int M = Model::kMeasurements;
-  static constexpr std::uint8_t kAllRows = static_cast<std::uint8_t>((1u << M) - 1u);
   using StateVector = Eigen::Matrix<T, N, 1>;
   using StateMatrix = Eigen::Matrix<T, N, N>;
   using MeasurementVector = Eigen::Matrix<T, M, 1>;
@@ -357,7 +356,7 @@ class FilterCore {
   // factor and the NIS. False (and kFactorisationFailed) if it is not positive definite.
   bool factorise(const MeasurementVector& e_full, const MeasurementMatrix& S_full,
                  std::uint8_t mask, GateResult& g) {
-    if (mask == kAllRows) {  // the usual case
+    if (mask == kAllRows<M>) {  // the usual case
       g.e = e_full;
       g.S = S_full;
     } else {

@@ -14,6 +14,14 @@ bool allFinite(const Eigen::MatrixBase<Derived>& m) {
   return m.allFinite();
 }
 
+// Mirrors the upper triangle of A into its lower one.
+template <typename T, int N>
+inline void mirrorUpper(Eigen::Matrix<T, N, N>& A) {
+  VSE_UNROLL for (int j = 0; j < N; ++j) {
+    VSE_UNROLL for (int i = j + 1; i < N; ++i) A(i, j) = A(j, i);
+  }
+}
+
 // A = (A + A') / 2 in place: forced symmetry after every predict and update (NOTES section 6:
 // without it the asymmetric part grows about 1.3x a step and P reaches NaN).
 template <typename T, int N>

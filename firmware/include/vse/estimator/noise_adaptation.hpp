@@ -52,8 +52,7 @@ struct InnovationRecord {
   const Eigen::Matrix<T, N, M>& Kq;  // gain to the process-noise estimate (zero if not fused)
   const Eigen::Matrix<T, M, M>* Kr;  // gain to the measurement-noise estimate; null: identity
   std::uint8_t mask;                 // fused rows
-  static constexpr std::uint8_t kAllRows = static_cast<std::uint8_t>((1u << M) - 1u);
-  bool allFused() const { return mask == kAllRows; }
+  bool allFused() const { return mask == kAllRows<M>; }
 };
 
 // Bounds in the filter's internal (scaled) coordinates, and which of Q and R adapt.
@@ -86,7 +85,7 @@ void maskSymmetricRows(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
 // Zeroes the rows and columns of A that are not in mask.
 template <typename T, int M>
 [[gnu::always_inline]] inline void maskSymmetric(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
-  if (mask != (1u << M) - 1u) maskSymmetricRows(A, mask);
+  if (mask != kAllRows<M>) maskSymmetricRows(A, mask);
 }
 
 template <typename T, int M>
@@ -104,7 +103,7 @@ template <typename T, int M>
 [[gnu::always_inline]] inline void mergeFused(Eigen::Matrix<T, M, M>& R,
                                               const Eigen::Matrix<T, M, M>& candidate,
                                               std::uint8_t mask) {
-  if (mask == (1u << M) - 1u) {
+  if (mask == kAllRows<M>) {
     R = candidate;
   } else {
     mergeFusedRows(R, candidate, mask);
@@ -142,6 +141,30 @@ template <typename T, int M>
 Eigen::Matrix<T, M, M> congruence(const Eigen::Matrix<T, M, M>& G,
                                   const Eigen::Matrix<T, M, M>& A) {
   return G * A * G.transpose();
+}
+
+// A += s G D G' for a symmetric A and D: one triangle computed and mirrored, so A stays
+// exactly symmetric and needs no symmetrisation (the Q candidates of eq 55, 59 and 64).
+template <typename T, int N, int M>
+[[gnu::always_inline]] inline void addCongruence(Eigen::Matrix<T, N, N>& A, T s,
+                                                 const Eigen::Matrix<T, N, M>& G,
+                                                 const Eigen::Matrix<T, M, M>& D) {
+  T GD[N][M];
+  VSE_UNROLL for (int i = 0; i < N; ++i) {
+    VSE_UNROLL for (int m = 0; m < M; ++m) {
+      T t = T(0);
+      VSE_UNROLL for (int l = 0; l < M; ++l) t += G(i, l) * D(l, m);
+      GD[i][m] = t;
+    }
+  }
+  VSE_UNROLL for (int j = 0; j < N; ++j) {
+    VSE_UNROLL for (int i = 0; i <= j; ++i) {
+      T t = T(0);
+      VSE_UNROLL for (int m = 0; m < M; ++m) t += GD[i][m] * G(j, m);
+      A(i, j) = A(i, j) + s * t;
+    }
+  }
+  mirrorUpper(A);
 }
 
 // Kr A Kr', or A itself when the record carries no Kr (the identity).
@@ -226,8 +249,9 @@ class CovarianceMatching {
       R = r_new;
     }
     if (lim.adapt_q) {
-      MatN q_new = Q + d * in.Kq * diff * in.Kq.transpose();
-      if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
+      MatN q_new = Q;
+      detail::addCongruence(q_new, d, in.Kq, diff);
+      if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults, true)) {
         // Eq 57: Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
         const Eigen::Matrix<T, N, 1> ke = in.Kq * in.e;
         MatN kek = ke * ke.transpose();
@@ -272,31 +296,28 @@ class MaximumLikelihoodWindow {
   std::uint32_t adapt(const InnovationRecord<T, N, M>& in, Eigen::Matrix<T, N, N>& Q,
                       Eigen::Matrix<T, M, M>& R, const NoiseLimits<T, N, M>& lim) {
     using MatM = Eigen::Matrix<T, M, M>;
-    using MatN = Eigen::Matrix<T, N, N>;
     push(in.e, in.mask);
     if (filled_ < Window) return 0;
 
     // Cv - S over the fused rows that have samples in the window. Exactly symmetric (the
     // window sums and S are), so only one triangle is computed.
-    MatM diff = MatM::Zero();
+    MatM diff;
     std::uint8_t usable = in.mask;
-    VSE_UNROLL for (int i = 0; i < M; ++i) {
-      VSE_UNROLL for (int j = i; j < M; ++j) {
-        if (((in.mask >> i) & 1u) == 0 || ((in.mask >> j) & 1u) == 0) continue;
-        if (count_[i][j] > 0) {
+    if (in.allFused()) {  // every count includes the innovation just pushed: all usable
+      VSE_UNROLL for (int i = 0; i < M; ++i) {
+        VSE_UNROLL for (int j = i; j < M; ++j) {
           diff(i, j) = sum_(i, j) / T(count_[i][j]) - in.S(i, j);
           diff(j, i) = diff(i, j);
-        } else {
-          usable = static_cast<std::uint8_t>(usable & ~((1u << i) | (1u << j)));
         }
       }
+    } else {
+      usable = partialDifference(in, diff);
     }
-    detail::maskSymmetric(diff, usable);
 
     std::uint32_t faults = 0;
     if (lim.adapt_r) {                            // as in CM: only what adapts is computed
       const bool r_symmetric = in.Kr == nullptr;  // R + (Cv - S) needs no symmetrisation
-      const bool all = usable == InnovationRecord<T, N, M>::kAllRows;
+      const bool all = usable == kAllRows<M>;
       MatM r_candidate;
       if (r_symmetric && all) {  // the usual case: one triangle
         VSE_UNROLL for (int j = 0; j < M; ++j) {
@@ -323,24 +344,30 @@ class MaximumLikelihoodWindow {
       R = r_new;
     }
     if (lim.adapt_q) {
-      const MatN q_candidate = Q + in.Kq * diff * in.Kq.transpose();
-      MatN q_new = q_candidate;
-      if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults)) {
-        q_new = detail::diagonalOf(q_candidate);  // positive definite once floored
-        detail::bound(q_new, lim.q_floor, lim.q_ceiling, faults);
+      // In place: the fallback needs only the candidate's diagonal.
+      detail::addCongruence(Q, T(1), in.Kq, diff);
+      T candidate_diagonal[N];
+      VSE_UNROLL for (int i = 0; i < N; ++i) candidate_diagonal[i] = Q(i, i);
+      if (!detail::boundAndCheck(Q, lim.q_floor, lim.q_ceiling, faults, true)) {
+        Q.setZero();  // the candidate's diagonal: positive definite once floored
+        VSE_UNROLL for (int i = 0; i < N; ++i) Q(i, i) = candidate_diagonal[i];
+        detail::bound(Q, lim.q_floor, lim.q_ceiling, faults);
         faults |= kNoiseFallback;
       }
-      Q = q_new;
     }
     return faults;
   }
 
  private:
   void push(const Eigen::Matrix<T, M, 1>& e, std::uint8_t mask) {
-    if (filled_ == Window) accumulate(e_[head_], mask_[head_], T(-1));
+    if (filled_ == Window && mask == kAllRows<M> && mask_[head_] == kAllRows<M>) {
+      replaceFullyFused(e_[head_], e);
+    } else {
+      if (filled_ == Window) accumulate(e_[head_], mask_[head_], T(-1));
+      accumulate(e, mask, T(1));
+    }
     e_[head_] = e;
     mask_[head_] = mask;
-    accumulate(e, mask, T(1));
     if (++head_ == Window) head_ = 0;
     if (filled_ < Window) ++filled_;
     if (head_ == 0) {  // recompute from the stored window: no drift from add/subtract
@@ -353,6 +380,38 @@ class MaximumLikelihoodWindow {
   void clearCounts() {
     for (auto& row : count_) {
       for (std::uint16_t& c : row) c = 0;
+    }
+  }
+
+  // Cv - S when some rows were not fused this step: pairs of fused rows with samples in the
+  // window. Returns the usable rows (fused, with samples); the rest of diff is zero.
+  std::uint8_t partialDifference(const InnovationRecord<T, N, M>& in,
+                                 Eigen::Matrix<T, M, M>& diff) const {
+    diff.setZero();
+    std::uint8_t usable = in.mask;
+    for (int i = 0; i < M; ++i) {
+      for (int j = i; j < M; ++j) {
+        if (((in.mask >> i) & 1u) == 0 || ((in.mask >> j) & 1u) == 0) continue;
+        if (count_[i][j] > 0) {
+          diff(i, j) = sum_(i, j) / T(count_[i][j]) - in.S(i, j);
+          diff(j, i) = diff(i, j);
+        } else {
+          usable = static_cast<std::uint8_t>(usable & ~((1u << i) | (1u << j)));
+        }
+      }
+    }
+    detail::maskSymmetric(diff, usable);
+    return usable;
+  }
+
+  // The usual push: a fully fused innovation replaces a fully fused one, so no count changes.
+  // Entry by entry the same operations in the same order as accumulate(old, -1) followed by
+  // accumulate(e, +1), so the sums are bit for bit those of the general path.
+  void replaceFullyFused(const Eigen::Matrix<T, M, 1>& old, const Eigen::Matrix<T, M, 1>& e) {
+    VSE_UNROLL for (int i = 0; i < M; ++i) {
+      VSE_UNROLL for (int j = i; j < M; ++j) {
+        sum_(i, j) = (sum_(i, j) - old(i) * old(j)) + e(i) * e(j);
+      }
     }
   }
 

@@ -50,15 +50,17 @@ struct StepStatus {
   bool has(Fault f) const { return (faults & f) != 0; }
 };
 
+// The mask with all M measurement rows set.
+template <int M>
+inline constexpr std::uint8_t kAllRows = static_cast<std::uint8_t>((1u << M) - 1u);
+
 // A measurement vector with a presence mask (bit i set: component i has a sample this step).
 template <typename T, int M = 3>
 struct MeasurementSample {
   Eigen::Matrix<T, M, 1> value = Eigen::Matrix<T, M, 1>::Zero();
   std::uint8_t present = 0;
 
-  static MeasurementSample all(const Eigen::Matrix<T, M, 1>& v) {
-    return {v, static_cast<std::uint8_t>((1u << M) - 1u)};
-  }
+  static MeasurementSample all(const Eigen::Matrix<T, M, 1>& v) { return {v, kAllRows<M>}; }
   static MeasurementSample none() { return {}; }
 };
 

@@ -12,14 +12,6 @@
 
 namespace vse::estimator {
 
-// Mirrors the upper triangle of A into its lower one.
-template <typename T, int N>
-inline void mirrorUpper(Eigen::Matrix<T, N, N>& A) {
-  VSE_UNROLL for (int j = 0; j < N; ++j) {
-    VSE_UNROLL for (int i = j + 1; i < N; ++i) A(i, j) = A(j, i);
-  }
-}
-
 // P <- F P F' + Q (eq 22) for a symmetric P and Q and an F with the structure Model declares:
 // rows D = Model::kRandomWalkStart to N-1 are unit rows (random-walk states), and bit k of
 // Model::kTransitionColumns[i] says whether F(i, k) can be non-zero; the products skip the
