@@ -102,7 +102,7 @@ TEST(NoiseAdaptation, RecoversRWhenQIsKnown) {
 // Q with R known is only partly recovered, and this test pins exactly what holds (measured,
 // 30,000 steps, mean of the last 10,000, Q/Q_true for states 0-4):
 //   CM-EKF and CM-UKF   1.08 1.03 1.04 | 0.07 0.007
-//   MLP-EKF (N = 200)   1.15 1.47 1.00 | 384  12.5
+//   MLP-EKF (N = 200)   1.15 1.49 1.00 | 300  16.2
 //   MLP-UKF (EM)        1.21 1.22 0.99 | 4.0  4.0 (not moved)
 // The directly measured states (0-2) are within 20 % for CM and within 50 % for MLP; the two
 // random-walk states, which reach the measurements only through A, are not recovered by any:
