@@ -68,9 +68,10 @@ class MatchedTruth {
   double bodyAcceleration(const Model::Context& ctx, const Model::State& x) const {
     return model_.derivative(ctx, x)(0) - x(1) * x(2);
   }
-  // The context whose load transfer uses the body acceleration it produces. The fixed point
-  // contracts by about sin(delta) * h / L * (dC/dFz) * alpha per iteration (1e-3 and less), so
-  // a few iterations reach it to rounding (8 caps a rounding oscillation).
+  // The context whose load transfer uses the body acceleration it produces. Each iteration
+  // shrinks the error by about sin(delta) (h / L) (dC/dFz) alpha: about 0.03 at the J-turn's peak
+  // (alpha 0.1 rad), far less elsewhere. So 8 iterations take the demand's 1.5 m/s^2 error there
+  // to about 1e-12 m/s^2, and usually stop earlier on an exact repeat.
   Model::Context context(const DriverInput& in, const Model::State& x) const {
     double a = in.ax;
     Model::Context ctx =
