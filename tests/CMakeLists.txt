@@ -41,10 +41,10 @@ gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # Golden output: the default technique (MLP-RAEKF, double) and the float build on the example log.
 # A cross build compares the double output with the host's golden file within a relative 1e-6
-# (aarch64 and armhf libm round some results differently; measured 3.2e-7, docs/targets.md),
-# and the float output with its own platform's golden file, byte for byte: the float MLP-RAEKF
-# amplifies the last bit (its sideslip departs by up to 3.8e-4 rad from x86-64's), so only the
-# platform's own file pins it.
+# (aarch64 and armhf libm round some results differently; measured 2.7e-10, docs/targets.md),
+# and the float output with its own platform's golden file, byte for byte: float's last-bit
+# differences are larger (sideslip up to 2.4e-7 rad from x86-64's, axle forces up to 29 N), so
+# only the platform's own file pins every bit.
 set(golden_tolerance_double "")
 set(golden_suffix_float "")
 if(CMAKE_CROSSCOMPILING)
@@ -98,12 +98,10 @@ add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAK
 # Evaluation regression: vse-eval's subset (matched truth, sine, seed 1, all techniques) must
 # equal the committed reference; a change to the filters that moves these numbers updates it
 # deliberately (tests/data/README.md).
-# Cross builds: within 1e-6 relative, except the MLP-RAEKF rows, whose figures move with the
-# platform's libm (the rounding sensitivity of docs/estimator.md; measured in session 6 on
-# aarch64: beta RMSE 2.6 %, NEES 15.2 %): 0.25 for them.
+# Cross builds: within 1e-6 relative (measured in session 7: aarch64 identical).
 set(eval_tolerance "")
 if(CMAKE_CROSSCOMPILING)
-  set(eval_tolerance "--rel 1e-6 --loose MLP-RAEKF --loose-rel 0.25")
+  set(eval_tolerance "--rel 1e-6")
 endif()
 add_test(NAME eval_regression_subset
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" "-DTOLERANCE=${eval_tolerance}"

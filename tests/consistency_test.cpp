@@ -30,12 +30,15 @@ TEST(Consistency, FixedEkfNeesAndNisInsideChiSquareBounds) {
     Model::State x = Model::State(c.x0.data()) + test::sample<5>(noise, P0);
     estimator::FixedEkf<double> ekf(c);
     model::LateralMode mode = model::LateralMode::kDynamic;
+    Model::Context held{};
     for (int k = 0; k < kSteps; ++k) {
       const double t = k * c.dt;
       const Model::Input u(0.01 * std::sin(2.0 * 3.14159265 * 0.5 * t), 0.5 * std::sin(0.7 * t));
       const Model::Context ctx = model.context(u, x(0), mode);
       mode = ctx.mode;
-      x = model.transition(ctx, x, c.dt) + test::sample<5>(noise, Q);
+      // eq 26 and 28: the previous step's input held over the step, y at this step's input.
+      x = model.transition(k == 0 ? ctx : held, x, c.dt) + test::sample<5>(noise, Q);
+      held = ctx;
       const Model::Measurement y = model.measure(ctx, x) + test::sample<3>(noise, R);
       const auto& st = ekf.step(u, estimator::MeasurementSample<double>::all(y));
       const Model::State err = ekf.state() - x;

@@ -21,14 +21,19 @@ using test::Mat5;
 using test::Vec3;
 using test::Vec5;
 
-// The textbook filter: x = A x + B u; P = A P A' + Q; K = P C' (C P C' + R)^-1;
+// The textbook filter: x = A x + B u(k-1) (the previous step's input held, eq 26; the first
+// step has none and takes its own); P = A P A' + Q; K = P C' (C P C' + R)^-1;
 // x += K (y - C x); P = (I - K C) P.
 struct TextbookKf {
   Vec5 x;
   Mat5 P, Q;
   Mat3 R;
+  Eigen::Vector2d u_held = Eigen::Vector2d::Zero();
+  bool held = false;
   void step(const LinearModel<double>& m, const Eigen::Vector2d& u, const Vec3& y) {
-    x = m.A * x + m.B * u;
+    x = m.A * x + m.B * (held ? u_held : u);
+    u_held = u;
+    held = true;
     P = m.A * P * m.A.transpose() + Q;
     const Mat3 S = m.C * P * m.C.transpose() + R;
     const Eigen::Matrix<double, 5, 3> K = P * m.C.transpose() * S.inverse();
@@ -52,9 +57,9 @@ Data simulate(const LinearModel<double>& m, const estimator::FilterConfig& c, in
   Data d;
   for (int k = 0; k < steps; ++k) {
     const Eigen::Vector2d u(std::sin(0.05 * k), std::cos(0.03 * k));
-    x = m.A * x + m.B * u + test::sample<5>(noise, Q);
     d.u.push_back(u);
     d.y.push_back(m.C * x + test::sample<3>(noise, R));
+    x = m.A * x + m.B * u + test::sample<5>(noise, Q);  // u held over the step (eq 26)
   }
   return d;
 }

@@ -101,10 +101,10 @@ TEST(NoiseAdaptation, RecoversRWhenQIsKnown) {
 
 // Q with R known is only partly recovered, and this test pins exactly what holds (measured,
 // 30,000 steps, mean of the last 10,000, Q/Q_true for states 0-4):
-//   CM-EKF and CM-UKF   1.08 1.03 1.04 | 0.07 0.007
-//   MLP-EKF (N = 200)   1.15 1.49 1.00 | 300  16.2
-//   MLP-UKF (EM)        1.21 1.22 0.99 | 4.0  4.0 (not moved)
-// The directly measured states (0-2) are within 20 % for CM and within 50 % for MLP; the two
+//   CM-EKF and CM-UKF   1.15 1.03 1.05 | 0.07 0.007
+//   MLP-EKF (N = 200)   0.86 1.33 1.05 | 2934 0.51 (Q kept diagonal)
+//   MLP-UKF (EM)        1.29 1.23 1.01 | 4.0  4.0 (not moved)
+// The directly measured states (0-2) are within 20 % for CM and within 40 % for MLP; the two
 // random-walk states, which reach the measurements only through A, are not recovered by any:
 // lag-0 innovation matching (Sage-Husa, the windowed MLP) is biased for them. A shortfall,
 // reported in the issue note, not hidden by a wider tolerance on the states that do converge.
@@ -118,8 +118,8 @@ void expectMeasuredStatesQ(const Averages& a, double tolerance, const char* name
 TEST(NoiseAdaptation, RecoversQOfMeasuredStatesWhenRIsKnown) {
   expectMeasuredStatesQ(run<CmEkf>(Adapt::kQ, 30000, 10000), 0.2, "CM-EKF, Q adapted");
   expectMeasuredStatesQ(run<CmUkf>(Adapt::kQ, 30000, 10000), 0.2, "CM-UKF, Q adapted");
-  expectMeasuredStatesQ(run<MlpEkf>(Adapt::kQ, 30000, 10000), 0.5, "MLP-EKF, Q adapted");
-  expectMeasuredStatesQ(run<MlpUkf>(Adapt::kQ, 30000, 10000), 0.5, "MLP-UKF (EM), Q adapted");
+  expectMeasuredStatesQ(run<MlpEkf>(Adapt::kQ, 30000, 10000), 0.4, "MLP-EKF, Q adapted");
+  expectMeasuredStatesQ(run<MlpUkf>(Adapt::kQ, 30000, 10000), 0.4, "MLP-UKF (EM), Q adapted");
 }
 
 // Adapting both (techniques I-IV as the paper runs them): the innovation covariance is matched,

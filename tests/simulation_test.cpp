@@ -205,9 +205,13 @@ TEST(Simulator, BiasAndScaleErrorsAreApplied) {
 
 TEST(Simulator, MatchedTruthIsTheEstimatorsModel) {
   // Noise-free matched data: the estimator, given the logged sensor inputs (delta, ax), computes
-  // the logged ay and ax from the true state exactly. The estimator's load transfer uses the
-  // accelerometer's ax, so the truth's must too; the J-turn (Fyf sin(delta) / m about
-  // 1.5 m/s^2) is where a truth using the driver's demand instead differs by 0.5 m/s^2 in ay.
+  // the logged ay and ax from the true state exactly, and its discrete model (eq 26, this
+  // sample's input held over the period) gives the next sample's true Vx, Vy and r. The
+  // estimator's load transfer uses the accelerometer's ax, so the truth's must too; the J-turn
+  // (Fyf sin(delta) / m about 1.5 m/s^2) is where a truth using the driver's demand instead
+  // differs by 0.5 m/s^2 in ay. A continuous truth (RK4 at 1 ms) differs from eq 26 at 10 ms by
+  // the Euler step's error: noise-free, that alone cost a fixed EKF 1.5e-4 rad of beta RMSE on
+  // the J-turn.
   for (const char* name : {"sine", "jturn"}) {
     const Maneuver m = builtIn(name);
     tools::SimulationConfig c;
@@ -223,6 +227,11 @@ TEST(Simulator, MatchedTruthIsTheEstimatorsModel) {
       EXPECT_NEAR(model.lateralAcceleration(ctx, x), s[k].ay, 1e-9) << name << " t " << s[k].t;
       EXPECT_NEAR(model.derivative(ctx, x)(0) - x(1) * x(2), s[k].ax, 1e-9)
           << name << " t " << s[k].t;
+      if (k + 1 == s.size()) continue;
+      const auto next = model.transition(ctx, x, c.period);
+      EXPECT_NEAR(next(0), s[k + 1].vx_true, 1e-9) << name << " t " << s[k].t;
+      EXPECT_NEAR(next(1), s[k + 1].vy_true, 1e-12) << name << " t " << s[k].t;
+      EXPECT_NEAR(next(2), s[k + 1].r_true, 1e-12) << name << " t " << s[k].t;
     }
   }
 }

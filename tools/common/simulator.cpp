@@ -17,6 +17,7 @@ struct TruthSnapshot {
 
 class MagicFormulaTruth {
  public:
+  static constexpr bool kDiscrete = false;  // RK4 at the fine step
   MagicFormulaTruth(const SimulationConfig& c) : model_(c.car, c.truth_options) {
     s_.vx = c.initial_speed;
   }
@@ -31,8 +32,9 @@ class MagicFormulaTruth {
   model::TruthState s_;
 };
 
-// The estimator's own model as the truth. Axle forces as in the Magic Formula truth (the same
-// split of m * ax), without a friction limit.
+// The estimator's own model as the truth: its explicit Euler transition (eq 26) at the sensor
+// period, the sample's input held, so that the estimator's model is exact. Axle forces as in the
+// Magic Formula truth (the same split of m * ax), without a friction limit.
 //
 // The estimator computes its load transfer (eq 9) from the accelerometer's ax, which is the
 // body-frame acceleration dVx - Vy r = (Fxf cos(delta) - Fyf sin(delta) + Fxr) / m, not the
@@ -42,6 +44,7 @@ class MagicFormulaTruth {
 // 7 %, and the "matched" estimator's beta by 5e-3 rad.
 class MatchedTruth {
  public:
+  static constexpr bool kDiscrete = true;  // the estimator's eq 26 at the sensor period
   using Model = model::SingleTrackModel<double>;
   MatchedTruth(const SimulationConfig& c)
       : model_(c.car, model::ModelOptions{}), options_(c.truth_options), mass_(c.car.mass) {
@@ -55,12 +58,7 @@ class MatchedTruth {
   }
   void step(const DriverInput& in, double h) {
     const Model::State x = withForces(x_, in);
-    const Model::Context ctx = context(in, x);
-    const Model::State k1 = model_.derivative(ctx, x);
-    const Model::State k2 = model_.derivative(ctx, x + 0.5 * h * k1);
-    const Model::State k3 = model_.derivative(ctx, x + 0.5 * h * k2);
-    const Model::State k4 = model_.derivative(ctx, x + h * k3);
-    x_ = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    x_ = model_.transition(context(in, x), x, h);
   }
 
  private:
@@ -101,7 +99,7 @@ template <typename Truth>
 std::vector<SimulatedSample> run(Truth truth, const Maneuver& m, const SimulationConfig& c) {
   GaussianNoise noise(c.seed);
   const long samples = std::lround(c.duration / c.period);
-  const long sub = std::max(1L, std::lround(c.period / c.fine_step));
+  const long sub = Truth::kDiscrete ? 1L : std::max(1L, std::lround(c.period / c.fine_step));
   const double h = c.period / static_cast<double>(sub);
   std::vector<SimulatedSample> out;
   out.reserve(static_cast<std::size_t>(samples + 1));

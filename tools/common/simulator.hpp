@@ -3,10 +3,13 @@
 // Truth modes:
 //   kMagicFormula  model::TruthModel: Pacejka lateral tires, friction circle, load transfer (the
 //                  default; the honest test of a linear-tire estimator)
-//   kMatched       the estimator's own linear single-track model (model::SingleTrackModel) with
-//                  the axle forces prescribed as in the Magic Formula mode: the setting in which
-//                  the paper's figures arise (NOTES section 3)
-// Both integrate with RK4 at `fine_step` (1 ms), inputs held over each fine step.
+//   kMatched       the estimator's own discrete model: the linear single-track model
+//                  (model::SingleTrackModel) stepped by its explicit Euler transition (eq 26) at
+//                  the sensor period, with each sample's input held over the period, and the
+//                  axle forces prescribed as in the Magic Formula mode. The setting in which the
+//                  paper's figures arise (NOTES section 3): the estimator's model is exact.
+// The Magic Formula truth integrates with RK4 at `fine_step` (1 ms), inputs held over each fine
+// step; the matched truth ignores `fine_step`.
 //
 // Sensors, sampled every `period`: steering angle, longitudinal and lateral acceleration at the
 // CG, yaw rate, and longitudinal speed (wheel-speed based), each with white Gaussian noise of the

@@ -30,9 +30,12 @@ class DynamicEkf {
     const Model::Input u(delta, ax);
     const auto ctx = model_.context(u, x_(0), mode_);
     mode_ = ctx.mode;
+    const auto& predict = held_ ? held_ctx_ : ctx;  // eq 26: the previous input held
     const Model::State xs = x_;
-    const Eigen::MatrixXd F = model_.transitionJacobian(ctx, xs, dt_);
-    x_ = model_.transition(ctx, xs, dt_);
+    const Eigen::MatrixXd F = model_.transitionJacobian(predict, xs, dt_);
+    x_ = model_.transition(predict, xs, dt_);
+    held_ctx_ = ctx;
+    held_ = true;
     P_ = F * P_ * F.transpose() + Q_;
     const Model::State xp = x_;
     const Eigen::MatrixXd H = model_.measurementJacobian(ctx, xp);
@@ -50,6 +53,8 @@ class DynamicEkf {
   model::SingleTrackModel<double> model_;
   double dt_;
   model::LateralMode mode_ = model::LateralMode::kDynamic;
+  model::SingleTrackModel<double>::Context held_ctx_{};
+  bool held_ = false;
   Eigen::VectorXd x_;
   Eigen::MatrixXd P_, Q_, R_;
 };

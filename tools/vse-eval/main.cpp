@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
      << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "
-       << (mode == 0 ? "Matched truth (the estimator's own linear model)"
+       << (mode == 0 ? "Matched truth (the estimator's own discrete linear model)"
                      : "Magic Formula truth (Pacejka tires, saturation, load transfer)")
        << "\n";
     writeTables(md, res, mode, seeds);

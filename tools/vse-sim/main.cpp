@@ -22,7 +22,7 @@ Options (defaults in brackets):
   --maneuver NAME|FILE  sine, dlc, jturn, fishhook, slalom, or a CSV profile t,delta,ax [sine]
   --mu X                road friction, > 0 [0.8]
   --truth MODE          magic-formula (Pacejka tires, saturation) or matched (the estimator's
-                        own linear model) [magic-formula]
+                        own discrete linear model, eq 26 at the sample period) [magic-formula]
   --seed N              noise seed; same seed, same output bit for bit [1]
   --period S            sensor sample period, s [0.01]
   --duration S          simulated time, s [20]

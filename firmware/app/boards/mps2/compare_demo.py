@@ -8,16 +8,13 @@ heap calls zero.
 Tolerance: the board runs the same source with another compiler, libm and FPU, so the last bits
 of the estimates may differ; what reaches the bus is quantised (1e-4 rad for the sideslip and
 the yaw rate), and a value on a quantisation boundary may round the other way. A relative
-difference of 1e-3 in an RMSE allows a few such roundings in 801 steps. The float MLP-RAEKF
-is the exception: its adaptation amplifies a last-bit difference of the platform's sinf/cosf
-(docs/estimator.md), and its sideslip RMSE moves by 6.8e-4 on the Cortex-M (newlib) but by
-0.116 on aarch64 (glibc); it gets 0.15. docs/targets.md has every difference measured.
+difference of 1e-3 in an RMSE allows a few such roundings in 801 steps. docs/targets.md has
+every difference measured.
 """
 import re
 import sys
 
 RELATIVE_TOLERANCE = 1e-3
-LOOSER = {("MLP-RAEKF", "float"): 0.15}
 
 
 def blocks(text):
@@ -49,7 +46,7 @@ def main():
             if values.get(name) != ref.get(name):
                 print(f"{key} {name}: board {values.get(name)}, host {ref.get(name)}")
                 failures += 1
-        tolerance = LOOSER.get(key, RELATIVE_TOLERANCE)
+        tolerance = RELATIVE_TOLERANCE
         for name in ("beta_rmse_rad", "r_rmse_rad_s"):
             b, h = float(values[name]), float(ref[name])
             rel = abs(b - h) / h

@@ -34,7 +34,8 @@ class Ekf : public FilterCore<T, ModelT, AdaptT> {
       : Core(Model(config.vehicle, config.model), config) {}
   Ekf(const Model& model, const FilterConfig& config) : Core(model, config) {}
 
-  // One step: predict with input u over dt, then update with the measurements present in y.
+  // One step: predict over dt with the previous step's input held (eq 26), then update with the
+  // measurements present in y, sampled with input u (eq 28).
   const Status& step(const Input& u, const Measurement& y);
 };
 
@@ -46,18 +47,18 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
 
   // Predict, eq 21-22. F at the previous estimate, with its structural zeros skipped.
   const StateVector x_si = this->toSI(this->x_);
-  StateMatrix F = this->model_.transitionJacobian(ctx, x_si, this->dt_);
+  StateMatrix F = this->model_.transitionJacobian(ctx.predict, x_si, this->dt_);
   this->scaleTransitionJacobian(F);
-  const StateVector x_pred_si = this->model_.transition(ctx, x_si, this->dt_);
+  const StateVector x_pred_si = this->model_.transition(ctx.predict, x_si, this->dt_);
   this->x_ = this->fromSI(x_pred_si);
   propagateCovariance<Model>(F, this->P_, this->Q_);
 
   // Update, eq 23-25, with the rows that are available and pass the gate.
   const std::uint8_t available = this->availableMask(y);
   if (available != 0) {
-    MeasurementJacobian H = this->model_.measurementJacobian(ctx, x_pred_si);
+    MeasurementJacobian H = this->model_.measurementJacobian(ctx.update, x_pred_si);
     this->scaleMeasurementJacobian(H);
-    const MeasurementVector e = y.value - this->model_.measure(ctx, x_pred_si);
+    const MeasurementVector e = y.value - this->model_.measure(ctx.update, x_pred_si);
     Eigen::Matrix<T, M, N> HP;
     multiplyHP<Model>(H, this->P_, HP);
     MeasurementMatrix S;

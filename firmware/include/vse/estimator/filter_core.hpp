@@ -164,14 +164,26 @@ class FilterCore {
     R_ = R0_;
     adaptation_.reset();
     last_input_.setZero();
+    input_held_ = false;
     mode_ = model::LateralMode::kDynamic;
     status_.consecutive_rejections = 0;
     for (std::uint16_t& r : row_rejections_) r = 0;
   }
 
+  // The model's contexts of one step. The prediction holds the previous step's input over the
+  // interval just ended (eq 26: x(k+1) = x(k) + g(x(k), u(k)) dt, a zero-order hold); the
+  // measurement model takes this step's (eq 28: y(k+1) = h(x(k+1), u(k+1))). Predicting with the
+  // input of the interval's end instead led the model by a step: on noiseless matched data it
+  // cost the fixed EKF a yaw-rate error of 1.4e-3 rad/s on the sine. Right after a (re)start,
+  // with no previous input, both are this step's.
+  struct StepContext {
+    const Context& predict;
+    const Context& update;
+  };
+
   // Starts a step: clears the per-step status, validates the input (a non-finite one is replaced
-  // by the last valid input) and evaluates the model's per-step context.
-  Context beginStep(const Input& u) {
+  // by the last valid input) and evaluates the model's context of this step's input.
+  StepContext beginStep(const Input& u) {
     status_.faults = 0;
     status_.available = status_.fused = status_.rejected = 0;
     status_.nis = T(0);
@@ -186,13 +198,17 @@ class FilterCore {
     } else {
       status_.faults |= kInputNonFinite;
     }
-    const Context ctx = model_.context(used, x_(0) * scale(0), mode_);
+    current_context_ ^= 1u;  // the two contexts alternate: no copy of the held one
+    Context& ctx = contexts_[current_context_];
+    ctx = model_.context(used, x_(0) * scale(0), mode_);
     mode_ = ctx.mode;
     status_.mode = ctx.mode;
     if (ctx.mode == model::LateralMode::kKinematic) status_.faults |= kLowSpeed;
     if (ctx.reversing) status_.faults |= kReversing;
     if (ctx.steering_clamped) status_.faults |= kInputClamped;
-    return ctx;
+    const Context& held = input_held_ ? contexts_[current_context_ ^ 1u] : ctx;
+    input_held_ = true;
+    return {held, ctx};
   }
 
   std::uint8_t availableMask(const Measurement& y) {
@@ -348,6 +364,9 @@ class FilterCore {
   std::uint16_t row_rejections_[M] = {};  // consecutive gate rejections of each row
   std::uint32_t adaptation_start_ = 0;
   Input last_input_ = Input::Zero();
+  Context contexts_[2] = {};  // this step's and the previous step's (beginStep)
+  std::uint8_t current_context_ = 0;
+  bool input_held_ = false;  // contexts_ holds a previous step's input
   model::LateralMode mode_ = model::LateralMode::kDynamic;
   Status status_{};
 

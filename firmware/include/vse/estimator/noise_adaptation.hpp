@@ -22,8 +22,11 @@
 //        R+ = (1-d) R + d (diag(e e') + H P- H'),   Q+ = (1-d) Q + d (diag(K e e' K') + K S K').
 //   (The paper's UKF variants, eq 60-61, keep a subtraction and so guarantee nothing; both
 //   filters use eq 56-57.)
-//   MLP (the paper names no safeguard): the diagonal of the candidate, each entry raised to its
-//   floor: positive definite by construction, correlations dropped for that step.
+//   MLP (the paper names no safeguard): R falls back to the diagonal of its candidate, each
+//   entry raised to its floor. The MLP-EKF's Q is adapted on its diagonal only (Q0 is diagonal),
+//   so it needs no fallback: floored, it is positive definite by construction, and the update
+//   stays a continuous function of the data (a switch to the diagonal amplified rounding). The
+//   MLP-UKF's EM-form Q falls back like R.
 // Then every diagonal is kept within NoiseBounds (linalg.hpp clampDiagonal).
 // Only rows that were fused take part: R entries of rows not fused this step keep their value.
 //
@@ -165,6 +168,22 @@ template <typename T, int N, int M>
     }
   }
   mirrorUpper(A);
+}
+
+// diag(A) += diag(G D G') for a symmetric D; the rest of A is left alone.
+template <typename T, int N, int M>
+[[gnu::always_inline]] inline void addDiagonalOfCongruence(Eigen::Matrix<T, N, N>& A,
+                                                           const Eigen::Matrix<T, N, M>& G,
+                                                           const Eigen::Matrix<T, M, M>& D) {
+  VSE_UNROLL for (int i = 0; i < N; ++i) {
+    T t = T(0);
+    VSE_UNROLL for (int m = 0; m < M; ++m) {
+      T gd = T(0);
+      VSE_UNROLL for (int l = 0; l < M; ++l) gd += G(i, l) * D(l, m);
+      t += gd * G(i, m);
+    }
+    A(i, i) = A(i, i) + t;
+  }
 }
 
 // Kr A Kr', or A itself when the record carries no Kr (the identity).
@@ -343,8 +362,17 @@ class MaximumLikelihoodWindow {
       }
       R = r_new;
     }
-    if (lim.adapt_q) {
-      // In place: the fallback needs only the candidate's diagonal.
+    if (lim.adapt_q && in.Kr == nullptr) {
+      // MLP-EKF (eq 64 as Q + K (Cv - S) K'): on Q's diagonal only. Q stays diagonal (Q0 is),
+      // so once floored it is positive definite by construction and the update is a continuous
+      // function of the data. The full candidate lost definiteness at many steps, and its
+      // fallback to the diagonal was a switch that amplified last-bit rounding: float against
+      // double on the golden input differed by 1.5e-2 rad/s in r (now 9e-7), and the aarch64
+      // build's double output by more than 1e-6 relative from x86's (now 2.5e-10).
+      detail::addDiagonalOfCongruence(Q, in.Kq, diff);
+      detail::bound(Q, lim.q_floor, lim.q_ceiling, faults);
+    } else if (lim.adapt_q) {
+      // MLP-UKF (the EM form, eq 65-67), in place: the fallback needs only the diagonal.
       detail::addCongruence(Q, T(1), in.Kq, diff);
       T candidate_diagonal[N];
       VSE_UNROLL for (int i = 0; i < N; ++i) candidate_diagonal[i] = Q(i, i);

@@ -162,11 +162,11 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
   if (!factorCovariance(L, y)) return this->status_;
   StateVector chi[kSigmaPoints];
   StateVector plus, minus;
-  chi[0] = propagate(ctx, this->x_);
+  chi[0] = propagate(ctx.predict, this->x_);
   VSE_UNROLL for (int c = 0; c < N; ++c) {
     sigmaPair(L, c, plus, minus);
-    chi[1 + c] = propagate(ctx, plus);
-    chi[1 + N + c] = propagate(ctx, minus);
+    chi[1 + c] = propagate(ctx.predict, plus);
+    chi[1 + N + c] = propagate(ctx.predict, minus);
   }
   // Eq 39-40, as deviations from the central point; P- = sample covariance + Q.
   T d[kSigmaPoints][N];
@@ -178,11 +178,11 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
     // Redraw around the prediction, so the update sees Q; through h (eq 41).
     if (!factorCovariance(L, y)) return this->status_;
     MeasurementVector gam[kSigmaPoints];
-    gam[0] = this->model_.measure(ctx, this->toSI(this->x_));
+    gam[0] = this->model_.measure(ctx.update, this->toSI(this->x_));
     VSE_UNROLL for (int c = 0; c < N; ++c) {
       sigmaPair(L, c, plus, minus);
-      gam[1 + c] = this->model_.measure(ctx, this->toSI(plus));
-      gam[1 + N + c] = this->model_.measure(ctx, this->toSI(minus));
+      gam[1 + c] = this->model_.measure(ctx.update, this->toSI(plus));
+      gam[1 + N + c] = this->model_.measure(ctx.update, this->toSI(minus));
     }
     // Eq 42-44, as deviations. The state deviations of the redrawn points are +-gamma L(:, c),
     // so Pxy = wi gamma sum_c L(:, c) (dy(+c) - dy(-c))'; it is kept transposed (M x N), in the
