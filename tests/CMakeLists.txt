@@ -157,6 +157,12 @@ if(TARGET vse-firmware AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME rav4_replay
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rav4_replay.py ${PROJECT_BINARY_DIR})
 endif()
+# vse-eval's whole report, one seed (issue 3): sections present, the one-covariance table
+# consistent with the study's tables. Host builds only (the cross builds run the subset above).
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME eval_report
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_eval_report.py ${PROJECT_BINARY_DIR})
+endif()
 add_test(NAME readme_frame_table_matches_dbc
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py
     ${PROJECT_SOURCE_DIR}/firmware/protocol/vse.dbc --check-markdown ${PROJECT_SOURCE_DIR}/README.md)

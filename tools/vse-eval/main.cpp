@@ -203,6 +203,62 @@ void writeTables(std::ostream& md, const Results& res, int mode, int seeds) {
      << ", fixed-noise UKF: " << sci(mean_rmse[3]) << ".\n";
 }
 
+// Adapting one covariance: lag-0 innovation statistics cannot tell Q from R (docs/estimator.md,
+// identifiability), so the adaptive techniques also run with R held at R0 (q) and with Q held at
+// Q0 (r), at mu 0.8; "both" comes from the tables above. Means over the seeds.
+void writeOneCovarianceTable(std::ostream& md, const Results& res, int seeds,
+                             const model::VehicleParams& car, const estimator::FilterConfig& both) {
+  estimator::FilterConfig only_q = both, only_r = both;
+  tools::setAdaptedNoise("q", only_q);
+  tools::setAdaptedNoise("r", only_r);
+  md << "\n## Adapting one covariance\n\n"
+     << "Lag-0 innovation statistics cannot separate Q from R (docs/estimator.md), so the adaptive "
+        "techniques also run adapting Q only, with R held at R0 (`q`: R from the sensors' data "
+        "sheets), and R only, with Q held at Q0 (`r`); `both` (the paper's techniques) is the "
+        "tables above. μ = 0.8, mean over the "
+     << seeds << " seeds (`vse-eval --adapt-noise q|r` gives the full tables).\n\n"
+     << "| truth | manoeuvre | technique | β RMSE both / q / r (rad) | r RMSE both / q / r "
+        "(rad/s) | NEES both / q / r |\n"
+     << "|---|---|---|---|---|---|\n";
+  const auto three = [](double a, double b, double c, bool g) {
+    char out[96];
+    std::snprintf(out, sizeof out, g ? "%.3g / %.3g / %.3g" : "%.2e / %.2e / %.2e", a, b, c);
+    return std::string(out);
+  };
+  for (int mode = 0; mode < 2; ++mode) {
+    const auto truth_mode =
+        mode == 0 ? tools::TruthMode::kMatched : tools::TruthMode::kMagicFormula;
+    for (int m = 0; m < 5; ++m) {
+      std::vector<Scenario> scenarios;
+      for (int k = 0; k < seeds; ++k) {
+        scenarios.push_back(simulateScenario(kManeuvers[m], kFrictions[0], truth_mode,
+                                             static_cast<std::uint64_t>(k + 1), car));
+      }
+      for (int t = 0; t < 6; ++t) {
+        if (kTechniques[t].adapt == estimator::AdaptKind::kNone) continue;
+        double sums[3][3] = {};  // [both, q, r][beta, r, nees]
+        for (int k = 0; k < seeds; ++k) {
+          const RunMetrics& b = res[mode][m][0][t][static_cast<std::size_t>(k)];
+          const RunMetrics q =
+              evaluate(scenarios[static_cast<std::size_t>(k)], kTechniques[t], only_q);
+          const RunMetrics r =
+              evaluate(scenarios[static_cast<std::size_t>(k)], kTechniques[t], only_r);
+          const RunMetrics* runs[3] = {&b, &q, &r};
+          for (int v = 0; v < 3; ++v) {
+            sums[v][0] += runs[v]->beta_rmse / seeds;
+            sums[v][1] += runs[v]->r_rmse / seeds;
+            sums[v][2] += runs[v]->nees / seeds;
+          }
+        }
+        md << "| " << (mode == 0 ? "matched" : "Magic Formula") << " | " << kManeuvers[m] << " | "
+           << kTechniques[t].name() << " | " << three(sums[0][0], sums[1][0], sums[2][0], false)
+           << " | " << three(sums[0][1], sums[1][1], sums[2][1], false) << " | "
+           << three(sums[0][2], sums[1][2], sums[2][2], true) << " |\n";
+      }
+    }
+  }
+}
+
 void writeSeries(const std::string& dir, const char* mode, const char* maneuver, double mu,
                  const Scenario& s, const std::vector<const RunMetrics*>& runs) {
   char name[256];
@@ -344,6 +400,7 @@ int main(int argc, char** argv) {
        << "\n";
     writeTables(md, res, mode, seeds);
   }
+  if (adapted_noise == "both") writeOneCovarianceTable(md, res, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
   // the RMS over the run of the MLP-RAEKF's estimate.
