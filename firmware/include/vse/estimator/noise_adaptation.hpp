@@ -126,7 +126,7 @@ template <typename T, int N>
 // the symmetrisation, which would not change it.
 template <typename T, int N>
 bool boundAndCheck(Eigen::Matrix<T, N, N>& A, const T* floor, const T* ceiling,
-                   std::uint32_t& faults, bool exactly_symmetric = false) {
+                   std::uint32_t& faults, bool exactly_symmetric) {
   if (!exactly_symmetric) symmetrize(A);
   bound(A, floor, ceiling, faults);
   return isPositiveDefinite(A, T(kDefinitenessMargin));
