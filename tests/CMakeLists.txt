@@ -140,6 +140,8 @@ add_test(NAME firmware_cli_unknown_option COMMAND ${firmware} --frobnicate)
 set_tests_properties(firmware_cli_unknown_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME firmware_cli_bad_technique COMMAND ${firmware} --technique KALMAN --replay x.log)
 set_tests_properties(firmware_cli_bad_technique PROPERTIES WILL_FAIL TRUE)
+add_test(NAME firmware_cli_bad_adapt_noise COMMAND ${firmware} --adapt-noise all --replay x.log)
+set_tests_properties(firmware_cli_bad_adapt_noise PROPERTIES WILL_FAIL TRUE)
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
 # No CAN in this kernel (or no such interface): a clear message and a failing exit code.

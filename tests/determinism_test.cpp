@@ -56,14 +56,16 @@ TEST(Determinism, TwoRunsAreBitIdenticalForEveryTechnique) {
   }
 }
 
-// Float against double on the golden input, per technique. Measured on x86-64 (g++ 12, -O2):
-//   EKF, CM-RAEKF, UKF, CM-RAUKF, MLP-RAUKF   max |d beta| <= 4e-8 rad, max |d r| <= 5e-8 rad/s
-//   MLP-RAEKF                                  max |d beta| 3.1e-7 rad, max |d r| 9.2e-7 rad/s
-// The MLP-RAEKF adapts Q at every step from a 50-step window, so float's rounding reaches its
-// state through Q as well; it is bounded at 3x its figure. (Until session 7 its Q fell back from
-// a full eq 64 candidate to the diagonal whenever the candidate lost definiteness: a switch that
-// amplified last-bit differences to 6.9e-4 rad and 1.5e-2 rad/s here. Its Q is now adapted on
-// the diagonal, a continuous update.)
+// Float against double on the golden input, per technique, default tunables (adaptive
+// techniques adapt Q). Measured on x86-64 (g++ 12, -O2):
+//   EKF, CM-RAEKF, MLP-RAEKF, UKF, MLP-RAUKF  max |d beta| <= 2e-8 rad, max |d r| <= 5e-8 rad/s
+//   CM-RAUKF                                   max |d beta| 4.1e-6 rad, max |d r| 1.5e-5 rad/s
+// CM's Q falls back from its unbiased (eq 55) to its biased form (eq 57) whenever the first
+// loses definiteness: a switch, and in the UKF float's rounding moves where it switches (105
+// steps against double's 108 of 2001; they first differ at step 379). Bounded at about 3x the
+// figure. (Until session 7 the MLP-RAEKF's Q had such a switch, full candidate to diagonal, and
+// differed by 6.9e-4 rad and 1.5e-2 rad/s here; its Q is now adapted on the diagonal, a continuous
+// update.)
 TEST(FloatBuild, StaysFiniteAndCloseToDouble) {
   const tools::SensorLog log = exampleLog();
   const estimator::FilterConfig c = configFor(log);
@@ -78,10 +80,10 @@ TEST(FloatBuild, StaysFiniteAndCloseToDouble) {
     }
     std::printf("%-10s float - double: max |d beta| %.2e rad, max |d r| %.2e rad/s\n",
                 std::string(t.name()).c_str(), beta, r);
-    const bool windowed_q =
-        t.filter == estimator::FilterKind::kEkf && t.adapt == estimator::AdaptKind::kMlp;
-    EXPECT_LT(beta, windowed_q ? 1e-6 : 1e-7) << t.name();
-    EXPECT_LT(r, windowed_q ? 3e-6 : 1e-7) << t.name();
+    const bool switching_q =
+        t.filter == estimator::FilterKind::kUkf && t.adapt == estimator::AdaptKind::kCm;
+    EXPECT_LT(beta, switching_q ? 1.5e-5 : 1e-7) << t.name();
+    EXPECT_LT(r, switching_q ? 5e-5 : 1e-7) << t.name();
   }
 }
 

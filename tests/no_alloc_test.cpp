@@ -20,10 +20,17 @@ long allocations() {
   return vse::tools::allocationCount();
 }
 
-template <typename Filter>
+// The default adapts Q only; kAdaptBoth also runs R's adaptation (the paper's form).
+FilterConfig configAdapting(bool both) {
+  FilterConfig c = defaultConfig();
+  c.adapt_measurement_noise = both;
+  return c;
+}
+
+template <typename Filter, bool kAdaptBoth>
 long allocationsIn100kSteps() {
   using T = typename Filter::Scalar;
-  static Filter filter{defaultConfig()};  // static storage, as on an ECU
+  static Filter filter{configAdapting(kAdaptBoth)};  // static storage, as on an ECU
   filter.reset();
   const long before = allocations();
   Eigen::internal::set_is_malloc_allowed(false);
@@ -52,7 +59,8 @@ using AllTechniques =
 TYPED_TEST_SUITE(NoAllocation, AllTechniques);
 
 TYPED_TEST(NoAllocation, HundredThousandSteps) {
-  EXPECT_EQ(allocationsIn100kSteps<TypeParam>(), 0);
+  EXPECT_EQ((allocationsIn100kSteps<TypeParam, false>()), 0) << "adapting Q";
+  EXPECT_EQ((allocationsIn100kSteps<TypeParam, true>()), 0) << "adapting Q and R";
   EXPECT_LT(sizeof(TypeParam), 4096u) << "filter objects stay under 4 KiB";
   std::printf("sizeof = %zu bytes\n", sizeof(TypeParam));
 }

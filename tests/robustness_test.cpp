@@ -13,9 +13,23 @@ namespace {
 using namespace vse;
 using namespace vse::estimator;
 
-template <typename Filter>
+// A technique, with the default tunables (its noise adaptation adapting Q) or adapting Q and R
+// as the paper does.
+template <typename F, bool kAdaptBoth = false>
+struct Setup {
+  using Filter = F;
+  static constexpr bool kAdaptsBoth = kAdaptBoth;
+  static FilterConfig config() {
+    FilterConfig c = defaultConfig();
+    c.adapt_measurement_noise = kAdaptBoth;
+    return c;
+  }
+};
+
+template <typename P>
 class Robustness : public ::testing::Test {
  protected:
+  using Filter = typename P::Filter;
   using T = typename Filter::Scalar;
   using Input = typename Filter::Input;
   using Sample = typename Filter::Measurement;
@@ -33,13 +47,18 @@ class Robustness : public ::testing::Test {
     EXPECT_TRUE(std::isfinite(static_cast<double>(f.sideslip()))) << what;
   }
 
-  Filter filter_{defaultConfig()};
+  Filter filter_{P::config()};
 };
 
 using AllTechniques =
-    ::testing::Types<FixedEkf<double>, CmRaekf<double>, MlpRaekf<double>, FixedUkf<double>,
-                     CmRaukf<double>, MlpRaukf<double>, FixedEkf<float>, CmRaekf<float>,
-                     MlpRaekf<float>, FixedUkf<float>, CmRaukf<float>, MlpRaukf<float>>;
+    ::testing::Types<Setup<FixedEkf<double>>, Setup<CmRaekf<double>>, Setup<MlpRaekf<double>>,
+                     Setup<FixedUkf<double>>, Setup<CmRaukf<double>>, Setup<MlpRaukf<double>>,
+                     Setup<FixedEkf<float>>, Setup<CmRaekf<float>>, Setup<MlpRaekf<float>>,
+                     Setup<FixedUkf<float>>, Setup<CmRaukf<float>>, Setup<MlpRaukf<float>>,
+                     Setup<CmRaekf<double>, true>, Setup<MlpRaekf<double>, true>,
+                     Setup<CmRaukf<double>, true>, Setup<MlpRaukf<double>, true>,
+                     Setup<CmRaekf<float>, true>, Setup<MlpRaekf<float>, true>,
+                     Setup<CmRaukf<float>, true>, Setup<MlpRaukf<float>, true>>;
 TYPED_TEST_SUITE(Robustness, AllTechniques);
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -92,24 +111,29 @@ TYPED_TEST(Robustness, ReversingIsFlaggedAndFinite) {
   }
   EXPECT_TRUE(f.status().has(kReversing));
   EXPECT_TRUE(f.status().has(kLowSpeed));
-  // No technique resets here. The MLP-RAUKF (EM form) lags, and the test pins only that its
-  // estimate ends in reverse: this noiseless input drives its Q to the floors, the Vx innovation
-  // at the switch to the kinematic model then drives R_vx to its ceiling, and the EM update of Q,
-  // proportional to Q itself, cannot grow back from the floor (it ends near -0.9 of -3 m/s).
-  // Reported in the issue. The others end at -2.99 to -3.00 m/s, except the double CM techniques
-  // (-2.73 EKF, -2.80 UKF: their R_vx, inflated by the same switch, forgets with b = 0.997).
+  // No technique resets here. With the default (Q adapted) every one ends at -2.96 to -3.00 m/s.
+  // Adapting Q and R, the MLP-RAUKF (EM form) lags, and the test pins only that its estimate ends
+  // in reverse: this noiseless input drives its Q to the floors, the Vx innovation at the switch
+  // to the kinematic model then drives R_vx to its ceiling, and the EM update of Q, proportional
+  // to Q itself, cannot grow back from the floor (it ends near -0.93 of -3 m/s). Reported in the
+  // issue. The double CM techniques adapting both end at -2.73 (EKF) and -2.80 (UKF) m/s: their
+  // R_vx, inflated by the same switch, forgets with b = 0.997.
   // The float UKFs may reset once, at the zero crossing: on armhf (qemu-arm) the float CM-RAUKF's
   // P loses definiteness beyond repair at 0.2 m/s (faults 0x3188) and it restarts from the
   // measured speed; on x86-64 and aarch64 it does not. Open (docs/targets.md, "Still weak").
-  constexpr bool float_ukf = std::is_same_v<TypeParam, FixedUkf<float>> ||
-                             std::is_same_v<TypeParam, CmRaukf<float>> ||
-                             std::is_same_v<TypeParam, MlpRaukf<float>>;
+  using F = typename TestFixture::Filter;
+  constexpr bool float_ukf = std::is_same_v<F, FixedUkf<float>> ||
+                             std::is_same_v<F, CmRaukf<float>> ||
+                             std::is_same_v<F, MlpRaukf<float>>;
   if (float_ukf) {
     EXPECT_LE(f.status().reset_count, 1u);
   } else {
     EXPECT_FALSE(faults & kReset);
   }
-  if (!std::is_same_v<TypeParam, MlpRaukf<float>> && !std::is_same_v<TypeParam, MlpRaukf<double>>) {
+  std::printf("reversing: Vx ends at %.3f m/s\n", static_cast<double>(f.state()(0)));
+  constexpr bool em_trap = TypeParam::kAdaptsBoth && (std::is_same_v<F, MlpRaukf<float>> ||
+                                                      std::is_same_v<F, MlpRaukf<double>>);
+  if (!em_trap) {
     EXPECT_NEAR(static_cast<double>(f.state()(0)), -3.0, 0.3);
   }
   EXPECT_LT(static_cast<double>(f.state()(0)), 0.0) << "the estimate follows into reverse";

@@ -137,12 +137,9 @@ OffsetRun runWithOffsets(double bias_r, double bias_ay, bool compensate) {
   sim.errors.bias_ay = bias_ay;
   const auto samples = vse::tools::simulate(m, sim);
 
-  // The CM-RAEKF, not the default MLP-RAEKF: the MLP-RAEKF turns last-bit differences into
-  // beta RMSE differences of 30 % (docs/estimator.md; aarch64's libm alone gave 2.9e-4 against
-  // 4.0e-4 rad for the clean and compensated runs here), so with it this comparison would
-  // measure that sensitivity, not the offset removal.
+  // The default technique and tunables (MLP-RAEKF adapting Q).
   using Bus = vse::hal::MemoryBus<64>;
-  using Loop = vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, vse::estimator::CmRaekf<double>>;
+  using Loop = vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, vse::estimator::MlpRaekf<double>>;
   Bus bus;
   vse::hal::ManualClock clock{0};
   vse::app::LoopConfig config;
@@ -150,7 +147,7 @@ OffsetRun runWithOffsets(double bias_r, double bias_ay, bool compensate) {
   auto filter_config = vse::estimator::defaultConfig();
   const auto loop = std::make_unique<Loop>(
       bus, clock, config, filter_config,
-      vse::estimator::Technique{vse::estimator::FilterKind::kEkf, vse::estimator::AdaptKind::kCm});
+      vse::estimator::Technique{vse::estimator::FilterKind::kEkf, vse::estimator::AdaptKind::kMlp});
   vse::tools::SensorFrameEncoder car;
   std::vector<double> r_err, beta_err;
   std::int64_t t = 0;

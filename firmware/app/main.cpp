@@ -40,6 +40,8 @@ Options:
   --step-on period|imu step once per period (default), or once per accepted IMU frame, on a
                        clock counted in IMU frames (a replay is then exactly reproducible)
   --technique NAME     EKF, CM-RAEKF, MLP-RAEKF, UKF, CM-RAUKF or MLP-RAUKF (default: MLP-RAEKF)
+  --adapt-noise both|q|r  what the CM and MLP techniques adapt (default: q, Q with R held at
+                       its data-sheet R0; both: Q and R, the paper's form; r: R with Q held)
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
                        vehicle's parameters (docs/vehicle-profile.md; default: vse's own
                        protocol on the paper's car, firmware/profiles/vse.profile)
@@ -64,6 +66,7 @@ struct Options {
   double period_ms = 10.0;
   vse::app::StepTrigger trigger = vse::app::StepTrigger::kPeriodic;
   vse::estimator::Technique technique{};
+  std::string adapt_noise;  // empty: the default tunables'
   std::string vehicle;
   std::string profile;
   bool all_ids = false;
@@ -108,7 +111,7 @@ int parseArgs(int argc, char** argv, Options& o) {
       }
     } else if (a == "--interface" || a == "--replay" || a == "--replay-interface" ||
                a == "--output" || a == "--period" || a == "--step-on" || a == "--technique" ||
-               a == "--vehicle" || a == "--profile") {
+               a == "--adapt-noise" || a == "--vehicle" || a == "--profile") {
       if (!has_value) return fail(a + " needs a value (see --help)");
       const std::string v = next();
       if (a == "--interface") {
@@ -137,6 +140,11 @@ int parseArgs(int argc, char** argv, Options& o) {
         } else {
           return fail("--step-on must be period or imu, not '" + v + "'");
         }
+      } else if (a == "--adapt-noise") {
+        if (v != "both" && v != "q" && v != "r") {
+          return fail("--adapt-noise must be both, q or r, not '" + v + "'");
+        }
+        o.adapt_noise = v;
       } else if (a == "--technique") {
         if (!parseTechnique(v, o.technique)) {
           return fail("unknown technique '" + v +
@@ -229,6 +237,10 @@ int main(int argc, char** argv) {
   if (const int code = parseArgs(argc, argv, o); code >= 0) return code;
 
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
+  if (!o.adapt_noise.empty()) {
+    filter_config.adapt_process_noise = o.adapt_noise != "r";
+    filter_config.adapt_measurement_noise = o.adapt_noise != "q";
+  }
   vse::app::LoopConfig loop_config;
   vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   // Lives for the whole run: the protocol points into it.

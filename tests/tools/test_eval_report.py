@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """vse-eval's whole report (issue 3), one seed: every section is there, and the table that
 compares adapting both covariances with adapting one is consistent with the study's own tables:
-its "both" column is the summary's figure, and its q and r columns come from filters that adapt
-something else (they differ from "both").
+its "q" column (the default, which the study runs) is the summary's figure, and its "both" and
+"r" columns come from filters that adapt something else (they differ from "q").
 
   test_eval_report.py BUILD_DIR
 """
@@ -56,10 +56,10 @@ class EvalReport(unittest.TestCase):
             for r in (r for r in table if r[0] == mode):
                 # columns 3-5: beta RMSE, r RMSE and NEES, each "both / q / r"
                 cells = [[float(v) for v in r[c].split(" / ")] for c in (3, 4, 5)]
-                self.assertAlmostEqual(cells[0][0] / summary[(r[1], r[2])], 1.0, delta=0.01,
+                self.assertAlmostEqual(cells[0][1] / summary[(r[1], r[2])], 1.0, delta=0.01,
                                        msg=r)
-                for other in (1, 2):  # q and r: another filter, so some figure differs
-                    self.assertTrue(any(c[other] != c[0] for c in cells), r)
+                for other in (0, 2):  # both and r: another filter, so some figure differs
+                    self.assertTrue(any(c[other] != c[1] for c in cells), r)
 
 
 if __name__ == "__main__":

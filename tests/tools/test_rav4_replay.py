@@ -2,10 +2,13 @@
 """Issue 7 points 2 and 3 offline: vse-firmware replays the RAV4's whole log with the RAV4
 profile. Every frame is accounted for, the estimates on its output are finite and valid
 throughout, the mean NIS and the gated fraction are reported, and the learned yaw-rate offset is
-within 0.1 deg/s of what straight driving shows.
+within 0.1 deg/s of what straight driving shows. The default (the MLP-RAEKF adapting Q) follows
+the car's speed more closely than the same technique adapting Q and R as the paper does.
 
   test_rav4_replay.py BUILD_DIR
 """
+import bisect
+import math
 import os
 import subprocess
 import sys
@@ -24,6 +27,28 @@ FIRMWARE = os.path.join(BUILD, "firmware", "vse-firmware")
 VSE_DBC = os.path.join(ROOT, "firmware", "protocol", "vse.dbc")
 
 
+def replay(out, *extra):
+    run = subprocess.run([FIRMWARE, "--profile", rav4_log.PROFILE, "--replay", rav4_log.LOG,
+                          "--output", out, *extra], capture_output=True, text=True, check=True)
+    by_name, by_id = dbccodec.load(VSE_DBC)
+    decoded = {}
+    for t, fid, data in candump_decode.frames(out):
+        msg = by_id[fid]
+        decoded.setdefault(msg.name, []).append((t, dbccodec.decode(msg, data)))
+    return run.stderr, decoded
+
+
+def speed_error_rms(velocity, rows):
+    """RMS of Vx on the bus minus the latest SPEED sample, after the first second."""
+    times = [r[0] for r in rows]
+    errors = []
+    for t, v in velocity[100:]:
+        i = bisect.bisect_right(times, t) - 1
+        if i >= 0:
+            errors.append(v["Vx"] - rows[i][2])
+    return math.sqrt(sum(e * e for e in errors) / len(errors))
+
+
 def summary(stderr):
     values = {}
     for token in stderr.split():
@@ -37,16 +62,9 @@ class Rav4Replay(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
-        out = os.path.join(cls.tmp.name, "out.candump")
-        run = subprocess.run([FIRMWARE, "--profile", rav4_log.PROFILE, "--replay", rav4_log.LOG,
-                              "--output", out], capture_output=True, text=True, check=True)
-        print(run.stderr, end="")
-        cls.counters = summary(run.stderr)
-        by_name, by_id = dbccodec.load(VSE_DBC)
-        cls.decoded = {}
-        for t, fid, data in candump_decode.frames(out):
-            msg = by_id[fid]
-            cls.decoded.setdefault(msg.name, []).append((t, dbccodec.decode(msg, data)))
+        stderr, cls.decoded = replay(os.path.join(cls.tmp.name, "out.candump"))
+        print(stderr, end="")
+        cls.counters = summary(stderr)
         cls.rows = rav4_log.inputs()
 
     @classmethod
@@ -84,12 +102,19 @@ class Rav4Replay(unittest.TestCase):
         self.assertLess(first_valid, 5, "valid from the first steps")
         self.assertTrue(all(valid[first_valid:]), "valid throughout")
         self.assertEqual(max(int(v["ResetCount"]) for _, v in status), 0)
-        # Vx stays within the drive's speed range (8.2..20.3 m/s); the MLP-RAEKF's short
-        # excursions inside it are documented in docs/real-data.md.
+        # Vx stays within the drive's speed range (8.2..20.3 m/s).
         measured = [r[2] for r in self.rows]
         speeds = [v["Vx"] for _, v in velocity]
         self.assertGreater(min(speeds[10:]), min(measured) - 0.5)
         self.assertLess(max(speeds), max(measured) + 0.5)
+
+    def test_the_default_follows_the_speed_better_than_adapting_both(self):
+        _, both = replay(os.path.join(self.tmp.name, "both.candump"), "--adapt-noise", "both")
+        default = speed_error_rms(self.decoded["VSE_VELOCITY"], self.rows)
+        paper = speed_error_rms(both["VSE_VELOCITY"], self.rows)
+        print(f"RMS(Vx - speed): default (adapts Q) {default:.3f} m/s, adapting both {paper:.3f} m/s")
+        self.assertLess(default, 0.1)
+        self.assertLess(default, paper)
 
     def test_nis_and_gating_are_reported(self):
         self.assertGreater(self.n("steps_with_measurements"), 4000)

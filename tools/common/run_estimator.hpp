@@ -55,6 +55,12 @@ inline bool setAdaptedNoise(const std::string& which, estimator::FilterConfig& c
   return true;
 }
 
+// The word setAdaptedNoise takes for what `config` adapts.
+inline const char* adaptedNoise(const estimator::FilterConfig& config) {
+  if (config.adapt_process_noise && config.adapt_measurement_noise) return "both";
+  return config.adapt_process_noise ? "q" : "r";
+}
+
 // One truth state per log row (vx, vy, r, fxf, fxr), for the NEES.
 using TruthStates = std::vector<std::array<double, 5>>;
 

@@ -23,11 +23,19 @@
 
 namespace vse::bench {
 
+// The default tunables, with the adaptive techniques adapting Q and R as the paper does (the
+// costlier form, and the one table 11's comparison is about; by default they adapt Q only).
+inline estimator::FilterConfig benchConfig() {
+  estimator::FilterConfig c = estimator::defaultConfig();
+  c.adapt_measurement_noise = true;
+  return c;
+}
+
 // One estimator step: predict + update + adaptation + gating + status.
 template <typename Filter>
 struct StepRunner {
   using T = typename Filter::Scalar;
-  Filter filter{estimator::defaultConfig()};
+  Filter filter{benchConfig()};
   std::vector<typename Filter::Input> u;
   std::vector<typename Filter::Measurement> y;
   StepRunner() {
@@ -83,7 +91,7 @@ struct LoopRunner {
   Bus bus;
   hal::ManualClock clock;
   app::FirmwareLoop<Bus, hal::ManualClock, Filter> loop{
-      bus, clock, app::LoopConfig{}, estimator::defaultConfig(), {}};
+      bus, clock, app::LoopConfig{}, benchConfig(), {}};
   std::vector<hal::CanFrame> frames;  // 3 per sample
   LoopRunner() {
     tools::SensorFrameEncoder car;

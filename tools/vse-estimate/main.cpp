@@ -32,9 +32,11 @@ Options:
   --filter ekf|ukf   filter (default: ekf)
   --adapt none|cm|mlp  noise adaptation (default: mlp, the paper's technique II with ekf)
   --scalar float|double  arithmetic (default: double)
-  --adapt-noise both|q|r  what cm and mlp adapt (default: both, as the paper; q: R stays at R0,
-                     r: Q stays at Q0)
-  --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF weights)
+  --adapt-noise both|q|r  what cm and mlp adapt: q, Q with R held at R0 (the default preset's:
+                     R from the sensors' data sheets), both (the paper's form, and the paper
+                     preset's), r, R with Q held at Q0
+  --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
+                     weights, adapting both)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
   --dt SECONDS       step period (default: the log's mean sample period)
   --quiet            no summary on standard error
@@ -51,7 +53,7 @@ struct Options {
   vse::estimator::Technique technique{};
   bool single_precision = false;
   bool paper_preset = false;
-  std::string adapted_noise = "both";
+  std::string adapted_noise;  // empty: the preset's
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -197,6 +199,7 @@ int main(int argc, char** argv) {
 
   vse::estimator::FilterConfig config =
       o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
+  if (o.adapted_noise.empty()) o.adapted_noise = vse::tools::adaptedNoise(config);
   vse::tools::setAdaptedNoise(o.adapted_noise, config);
   if (!o.vehicle.empty()) {
     std::string error;

@@ -33,8 +33,8 @@ Magic Formula truth modes; writes the Markdown report and the plot data.
 
 Options:
   --seeds K        seeds per cell [3]
-  --adapt-noise both|q|r  what the adaptive techniques adapt [both, as the paper]; q: R stays
-                   at R0, r: Q stays at Q0 (see vse-estimate --help)
+  --adapt-noise both|q|r  what the adaptive techniques adapt [q, the default tunables': R stays
+                   at R0]; both: Q and R, as the paper; r: Q stays at Q0 (vse-estimate --help)
   --output FILE    Markdown report [docs/results.md]
   --data DIR       time series for the plots (CSV) [docs/results]
   --subset         only the regression subset (matched truth, sine, seed 1, all techniques,
@@ -203,20 +203,22 @@ void writeTables(std::ostream& md, const Results& res, int mode, int seeds) {
      << ", fixed-noise UKF: " << sci(mean_rmse[3]) << ".\n";
 }
 
-// Adapting one covariance: lag-0 innovation statistics cannot tell Q from R (docs/estimator.md,
-// identifiability), so the adaptive techniques also run with R held at R0 (q) and with Q held at
-// Q0 (r), at mu 0.8; "both" comes from the tables above. Means over the seeds.
+// Adapting one covariance or both: lag-0 innovation statistics cannot tell Q from R
+// (docs/estimator.md, identifiability), so the adaptive techniques run adapting both (the
+// paper's form), Q only (R held at R0) and R only (Q held at Q0), at mu 0.8; the column of the
+// study's own choice (`main`) comes from the tables above. Means over the seeds.
 void writeOneCovarianceTable(std::ostream& md, const Results& res, int seeds,
-                             const model::VehicleParams& car, const estimator::FilterConfig& both) {
-  estimator::FilterConfig only_q = both, only_r = both;
-  tools::setAdaptedNoise("q", only_q);
-  tools::setAdaptedNoise("r", only_r);
+                             const model::VehicleParams& car, const estimator::FilterConfig& study,
+                             const std::string& main_choice) {
+  static const char* const kChoices[3] = {"both", "q", "r"};
+  estimator::FilterConfig variants[3] = {study, study, study};
+  for (int v = 0; v < 3; ++v) tools::setAdaptedNoise(kChoices[v], variants[v]);
   md << "\n## Adapting one covariance\n\n"
      << "Lag-0 innovation statistics cannot separate Q from R (docs/estimator.md), so the adaptive "
-        "techniques also run adapting Q only, with R held at R0 (`q`: R from the sensors' data "
-        "sheets), and R only, with Q held at Q0 (`r`); `both` (the paper's techniques) is the "
-        "tables above. μ = 0.8, mean over the "
-     << seeds << " seeds (`vse-eval --adapt-noise q|r` gives the full tables).\n\n"
+        "techniques run adapting both (`both`, the paper's form), Q only with R held at R0 (`q`: "
+        "R from the sensors' data sheets, the default) and R only with Q held at Q0 (`r`); `"
+     << main_choice << "` is the tables above. μ = 0.8, mean over the " << seeds
+     << " seeds (`vse-eval --adapt-noise both|q|r` gives the full tables).\n\n"
      << "| truth | manoeuvre | technique | β RMSE both / q / r (rad) | r RMSE both / q / r "
         "(rad/s) | NEES both / q / r |\n"
      << "|---|---|---|---|---|---|\n";
@@ -238,16 +240,14 @@ void writeOneCovarianceTable(std::ostream& md, const Results& res, int seeds,
         if (kTechniques[t].adapt == estimator::AdaptKind::kNone) continue;
         double sums[3][3] = {};  // [both, q, r][beta, r, nees]
         for (int k = 0; k < seeds; ++k) {
-          const RunMetrics& b = res[mode][m][0][t][static_cast<std::size_t>(k)];
-          const RunMetrics q =
-              evaluate(scenarios[static_cast<std::size_t>(k)], kTechniques[t], only_q);
-          const RunMetrics r =
-              evaluate(scenarios[static_cast<std::size_t>(k)], kTechniques[t], only_r);
-          const RunMetrics* runs[3] = {&b, &q, &r};
+          const auto seed = static_cast<std::size_t>(k);
           for (int v = 0; v < 3; ++v) {
-            sums[v][0] += runs[v]->beta_rmse / seeds;
-            sums[v][1] += runs[v]->r_rmse / seeds;
-            sums[v][2] += runs[v]->nees / seeds;
+            const RunMetrics run = main_choice == kChoices[v]
+                                       ? res[mode][m][0][t][seed]
+                                       : evaluate(scenarios[seed], kTechniques[t], variants[v]);
+            sums[v][0] += run.beta_rmse / seeds;
+            sums[v][1] += run.r_rmse / seeds;
+            sums[v][2] += run.nees / seeds;
           }
         }
         md << "| " << (mode == 0 ? "matched" : "Magic Formula") << " | " << kManeuvers[m] << " | "
@@ -292,7 +292,8 @@ int main(int argc, char** argv) {
   int seeds = 3;
   std::string output = "docs/results.md", data = "docs/results";
   bool subset = false, timing = true;
-  std::string adapted_noise = "both";
+  const std::string default_noise = tools::adaptedNoise(estimator::defaultConfig());
+  std::string adapted_noise = default_noise;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -381,7 +382,7 @@ int main(int argc, char** argv) {
   std::ostringstream md;
   md << "# Results: the paper's study, reproduced\n\n"
      << "Generated by `bash tools/make-results.sh` (vse-eval --seeds " << seeds
-     << (adapted_noise == "both" ? "" : " --adapt-noise " + adapted_noise)
+     << (adapted_noise == default_noise ? "" : " --adapt-noise " + adapted_noise)
      << "); do not edit by hand. What the tables show: "
         "[results-commentary.md](results-commentary.md). "
         "Definitions: `tools/common/maneuver.hpp` (manoeuvres), "
@@ -391,8 +392,11 @@ int main(int argc, char** argv) {
         "100 Hz with ESC-class noise (one sigma: Vx 0.03 m/s, r 2.5e-3 rad/s, ay 0.1 m/s^2, ax "
         "0.1 m/s^2, steering 1e-4 rad road wheel); filters with the default tunables started from "
         "the paper's x0 = [30, 0.01, 0.001, 50000, 50000] (force variances (50 kN)^2); double "
-        "precision. Seeds 1.."
-     << seeds << ".\n";
+        "precision. The adaptive techniques adapt "
+     << (adapted_noise == "both" ? "Q and R, as the paper does"
+         : adapted_noise == "q"  ? "Q, with R held at the data-sheet R0 (the default)"
+                                 : "R, with Q held at Q0")
+     << ". Seeds 1.." << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "
        << (mode == 0 ? "Matched truth (the estimator's own discrete linear model)"
@@ -400,7 +404,7 @@ int main(int argc, char** argv) {
        << "\n";
     writeTables(md, res, mode, seeds);
   }
-  if (adapted_noise == "both") writeOneCovarianceTable(md, res, seeds, car, config);
+  writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
   // the RMS over the run of the MLP-RAEKF's estimate.

@@ -16,11 +16,14 @@ namespace vse::estimator {
 //   resolution; R ceilings (2 m/s, 1 rad/s, 4 m/s^2 sigma) keep adaptation from switching a
 //   sensor off altogether; the paper's R0 = 0.64 lies inside them.
 // - Q floors keep every state's random walk alive (a zero Q lets P collapse and the filter stop
-//   listening); Q ceilings are a per-step change no car reaches (1 m/s, 1 rad/s, 10 kN).
+//   listening). The force floor (31.6 N a step, 316 N per sqrt(s)) is what a brake or throttle
+//   application needs: at 0.1 N^2 the MLP-RAEKF drove the force Q there during a steady hold and
+//   then took some 2 s to follow a 2.8 kN brake step (matched J-turn, docs/results-commentary.md).
+//   Q ceilings are a per-step change no car reaches (1 m/s, 1 rad/s, 10 kN).
 // - P ceilings: beyond them a state carries no information; they bound growth during long
 //   sensor outages without changing any realistic run.
 struct NoiseBounds {
-  std::array<double, 5> q_floor = {1e-8, 1e-9, 1e-9, 0.1, 0.1};  // per step, SI^2
+  std::array<double, 5> q_floor = {1e-8, 1e-9, 1e-9, 1e3, 1e3};  // per step, SI^2
   std::array<double, 5> q_ceiling = {1.0, 1.0, 1.0, 1e8, 1e8};
   std::array<double, 3> r_floor = {1e-6, 1e-8, 1e-6};
   std::array<double, 3> r_ceiling = {4.0, 1.0, 16.0};
@@ -54,9 +57,12 @@ struct FilterConfig {
   // Q/R adaptation starts after this many steps since (re)start: the first innovations carry
   // the P0 transient (H P0 H' dwarfs R), and CM's d_0 = 1 would otherwise write it into R.
   int adaptation_start_steps = 100;
-  // Which covariances the CM/MLP techniques adapt (noise_adaptation.hpp: identifiability).
+  // Which covariances the CM/MLP techniques adapt (noise_adaptation.hpp: identifiability). By
+  // default Q only, with R0 from the sensors' data sheets: adapting both (the paper's form,
+  // paperConfig) cannot tell Q from R, and on the RAV4 drive it let the MLP-RAEKF's speed error
+  // reach 2.9 m/s, 0.40 m/s RMS against 0.040 adapting Q (docs/real-data.md).
   bool adapt_process_noise = true;
-  bool adapt_measurement_noise = true;
+  bool adapt_measurement_noise = false;
   NoiseBounds bounds{};
   GateConfig gate{};
   UnscentedConfig unscented{};
@@ -67,15 +73,15 @@ struct FilterConfig {
 // Default: x0 from the paper but no force guess; Q from the size of the linear-tire model's
 // error per 10 ms step (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors
 // (NOTES section 5: Vx 0.05 m/s, r 3.2e-3 rad/s, ay 0.1 m/s^2 sigma); UKF weights all positive
-// (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2).
+// (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2). The adaptive techniques adapt Q only.
 inline FilterConfig defaultConfig() {
   return FilterConfig{};
 }
 
 // The paper: x0 = [30, 0.01, 0.001, 50000, 50000], Q0 = R0 = 0.64 I (eq 68), UKF alpha 0.005,
-// kappa 0.01, beta 2. The paper gives no P0; this preset uses the default one with the force
-// variances widened to the 50 kN guess. The paper has no gate, so it is off here. Its UKF weights
-// are extreme (W0m about -4e4): tests/ukf_test.cpp measures what that costs.
+// kappa 0.01, beta 2, Q and R both adapted. The paper gives no P0; this preset uses the default one
+// with the force variances widened to the 50 kN guess. The paper has no gate, so it is off here.
+// Its UKF weights are extreme (W0m about -4e4): tests/ukf_test.cpp measures what that costs.
 inline FilterConfig paperConfig() {
   FilterConfig c{};
   c.x0 = {30.0, 0.01, 0.001, 50000.0, 50000.0};
@@ -84,6 +90,7 @@ inline FilterConfig paperConfig() {
   c.r0 = {0.64, 0.64, 0.64};
   c.gate.enabled = false;
   c.unscented = {0.005, 2.0, 0.01};
+  c.adapt_measurement_noise = true;
   return c;
 }
 
