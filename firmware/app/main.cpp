@@ -141,7 +141,8 @@ int parseArgs(int argc, char** argv, Options& o) {
           return fail("--step-on must be period or imu, not '" + v + "'");
         }
       } else if (a == "--adapt-noise") {
-        if (v != "both" && v != "q" && v != "r") {
+        vse::estimator::FilterConfig check;
+        if (!vse::estimator::setAdaptedNoise(v, check)) {
           return fail("--adapt-noise must be both, q or r, not '" + v + "'");
         }
         o.adapt_noise = v;
@@ -237,10 +238,7 @@ int main(int argc, char** argv) {
   if (const int code = parseArgs(argc, argv, o); code >= 0) return code;
 
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
-  if (!o.adapt_noise.empty()) {
-    filter_config.adapt_process_noise = o.adapt_noise != "r";
-    filter_config.adapt_measurement_noise = o.adapt_noise != "q";
-  }
+  if (!o.adapt_noise.empty()) vse::estimator::setAdaptedNoise(o.adapt_noise, filter_config);
   vse::app::LoopConfig loop_config;
   vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   // Lives for the whole run: the protocol points into it.

@@ -44,23 +44,6 @@ inline estimator::FilterConfig withInitialSpeed(estimator::FilterConfig config,
   return config;
 }
 
-// Which noise covariances an adaptive technique adapts: "both" (the paper's techniques I-IV),
-// "q" (R stays at R0, e.g. from the sensors' data sheets) or "r" (Q stays at Q0). Lag-0
-// innovation statistics cannot tell Q from R (docs/estimator.md, identifiability), so adapting
-// one of them is the better-posed problem. False for any other word.
-inline bool setAdaptedNoise(const std::string& which, estimator::FilterConfig& config) {
-  if (which != "both" && which != "q" && which != "r") return false;
-  config.adapt_process_noise = which != "r";
-  config.adapt_measurement_noise = which != "q";
-  return true;
-}
-
-// The word setAdaptedNoise takes for what `config` adapts.
-inline const char* adaptedNoise(const estimator::FilterConfig& config) {
-  if (config.adapt_process_noise && config.adapt_measurement_noise) return "both";
-  return config.adapt_process_noise ? "q" : "r";
-}
-
 // One truth state per log row (vx, vy, r, fxf, fxr), for the NEES.
 using TruthStates = std::vector<std::array<double, 5>>;
 

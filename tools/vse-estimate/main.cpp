@@ -110,7 +110,7 @@ int parseArgs(int argc, char** argv, Options& o) {
         }
       } else if (a == "--adapt-noise") {
         vse::estimator::FilterConfig check;
-        if (!vse::tools::setAdaptedNoise(v, check))
+        if (!vse::estimator::setAdaptedNoise(v, check))
           return fail("--adapt-noise must be both, q or r, not '" + v + "'");
         o.adapted_noise = v;
       } else if (a == "--scalar") {
@@ -199,8 +199,8 @@ int main(int argc, char** argv) {
 
   vse::estimator::FilterConfig config =
       o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
-  if (o.adapted_noise.empty()) o.adapted_noise = vse::tools::adaptedNoise(config);
-  vse::tools::setAdaptedNoise(o.adapted_noise, config);
+  if (o.adapted_noise.empty()) o.adapted_noise = vse::estimator::adaptedNoise(config);
+  vse::estimator::setAdaptedNoise(o.adapted_noise, config);
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);

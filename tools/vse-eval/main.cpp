@@ -212,7 +212,7 @@ void writeOneCovarianceTable(std::ostream& md, const Results& res, int seeds,
                              const std::string& main_choice) {
   static const char* const kChoices[3] = {"both", "q", "r"};
   estimator::FilterConfig variants[3] = {study, study, study};
-  for (int v = 0; v < 3; ++v) tools::setAdaptedNoise(kChoices[v], variants[v]);
+  for (int v = 0; v < 3; ++v) estimator::setAdaptedNoise(kChoices[v], variants[v]);
   md << "\n## Adapting one covariance\n\n"
      << "Lag-0 innovation statistics cannot separate Q from R (docs/estimator.md), so the adaptive "
         "techniques run adapting both (`both`, the paper's form), Q only with R held at R0 (`q`: "
@@ -292,7 +292,7 @@ int main(int argc, char** argv) {
   int seeds = 3;
   std::string output = "docs/results.md", data = "docs/results";
   bool subset = false, timing = true;
-  const std::string default_noise = tools::adaptedNoise(estimator::defaultConfig());
+  const std::string default_noise = estimator::adaptedNoise(estimator::defaultConfig());
   std::string adapted_noise = default_noise;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
       const std::string v = argv[++i];
       if (a == "--adapt-noise") {
         estimator::FilterConfig check;
-        if (!tools::setAdaptedNoise(v, check)) {
+        if (!estimator::setAdaptedNoise(v, check)) {
           std::fprintf(stderr, "vse-eval: --adapt-noise must be both, q or r\n");
           return 2;
         }
@@ -332,7 +332,7 @@ int main(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   const model::VehicleParams car = model::paperVehicle();
   estimator::FilterConfig config = studyConfig(car);
-  tools::setAdaptedNoise(adapted_noise, config);
+  estimator::setAdaptedNoise(adapted_noise, config);
 
   if (subset) {
     std::printf(

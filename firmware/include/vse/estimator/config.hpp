@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <string_view>
 
 #include "vse/model/single_track_model.hpp"
 #include "vse/model/vehicle_params.hpp"
@@ -76,6 +77,23 @@ struct FilterConfig {
 // (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2). The adaptive techniques adapt Q only.
 inline FilterConfig defaultConfig() {
   return FilterConfig{};
+}
+
+// What the CM and MLP techniques adapt, by the command-line word: "both" (Q and R, the paper's
+// form), "q" (Q, with R held at R0) or "r" (R, with Q held at Q0). Lag-0 innovation statistics
+// cannot tell Q from R (noise_adaptation.hpp, identifiability), so adapting one of them is the
+// better-posed problem. False, and `config` unchanged, for any other word.
+inline bool setAdaptedNoise(std::string_view which, FilterConfig& config) {
+  if (which != "both" && which != "q" && which != "r") return false;
+  config.adapt_process_noise = which != "r";
+  config.adapt_measurement_noise = which != "q";
+  return true;
+}
+
+// The word setAdaptedNoise takes for what `config` adapts.
+inline const char* adaptedNoise(const FilterConfig& config) {
+  if (config.adapt_process_noise && config.adapt_measurement_noise) return "both";
+  return config.adapt_process_noise ? "q" : "r";
 }
 
 // The paper: x0 = [30, 0.01, 0.001, 50000, 50000], Q0 = R0 = 0.64 I (eq 68), UKF alpha 0.005,
