@@ -10,6 +10,7 @@
 
 #include "allocation_counter.hpp"
 #include "firmware_test_support.hpp"
+#include "test_support.hpp"
 #include "vse/estimator/techniques.hpp"
 
 namespace {
@@ -20,17 +21,11 @@ long allocations() {
   return vse::tools::allocationCount();
 }
 
-// The default adapts Q only; kAdaptBoth also runs R's adaptation (the paper's form).
-FilterConfig configAdapting(bool both) {
-  FilterConfig c = defaultConfig();
-  c.adapt_measurement_noise = both;
-  return c;
-}
-
 template <typename Filter, bool kAdaptBoth>
 long allocationsIn100kSteps() {
   using T = typename Filter::Scalar;
-  static Filter filter{configAdapting(kAdaptBoth)};  // static storage, as on an ECU
+  static Filter filter{
+      vse::test::defaultConfigAdapting(kAdaptBoth)};  // static storage, as on an ECU
   filter.reset();
   const long before = allocations();
   Eigen::internal::set_is_malloc_allowed(false);

@@ -19,11 +19,7 @@ template <typename F, bool kAdaptBoth = false>
 struct Setup {
   using Filter = F;
   static constexpr bool kAdaptsBoth = kAdaptBoth;
-  static FilterConfig config() {
-    FilterConfig c = defaultConfig();
-    c.adapt_measurement_noise = kAdaptBoth;
-    return c;
-  }
+  static FilterConfig config() { return test::defaultConfigAdapting(kAdaptBoth); }
 };
 
 template <typename P>

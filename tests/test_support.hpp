@@ -94,6 +94,14 @@ bool isSymmetricPositiveDefinite(const Eigen::MatrixBase<Derived>& P) {
   return Eigen::LLT<Mat>(Pd).info() == Eigen::Success;
 }
 
+// The default tunables; with `both`, the adaptive techniques adapt Q and R as the paper does
+// (by default they adapt Q only), so that tests can cover R's adaptation too.
+inline estimator::FilterConfig defaultConfigAdapting(bool both) {
+  estimator::FilterConfig c = estimator::defaultConfig();
+  c.adapt_measurement_noise = both;
+  return c;
+}
+
 // A configuration with every noise diagonal given, gate and adaptation delay off.
 inline estimator::FilterConfig linearConfig() {
   estimator::FilterConfig c{};
