@@ -25,6 +25,7 @@ add_executable(vse_unit_tests
   parsers_test.cpp
   presets_test.cpp
   simulation_test.cpp
+  input_noise_test.cpp
   metrics_test.cpp
   structured_test.cpp)
 target_include_directories(vse_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)

@@ -73,13 +73,16 @@ TextbookKf textbook(const estimator::FilterConfig& c) {
   return kf;
 }
 
-// Largest error relative to the size of the reference, over all steps, for state and P.
+// Largest error relative to the size of the reference, over all steps, for state and P. The
+// textbook filter's Q is the configured one plus extra_q.
 template <typename Filter>
-std::pair<double, double> compareWithTextbook(const estimator::FilterConfig& c, int steps) {
+std::pair<double, double> compareWithTextbook(const estimator::FilterConfig& c, int steps,
+                                              const Mat5& extra_q = Mat5::Zero()) {
   const LinearModel<double> model;
   const Data d = simulate(model, c, steps);
   Filter filter(model, c);
   TextbookKf kf = textbook(c);
+  kf.Q += extra_q;
   double worst_x = 0.0, worst_p = 0.0;
   for (int k = 0; k < steps; ++k) {
     filter.step(d.u[k], estimator::MeasurementSample<double>::all(d.y[k]));
@@ -90,6 +93,26 @@ std::pair<double, double> compareWithTextbook(const estimator::FilterConfig& c, 
         worst_p, (filter.covariance() - kf.P).cwiseAbs().maxCoeff() / kf.P.cwiseAbs().maxCoeff());
   }
   return {worst_x, worst_p};
+}
+
+// Input noise (FilterConfig::input_noise) is process noise through the input matrix: each filter
+// with it equals the textbook filter whose Q is Q + B diag(sd^2) B'.
+TEST(LinearFilter, InputNoiseIsProcessNoiseThroughTheInputMatrix) {
+  using Ekf = estimator::Ekf<double, LinearModel, FixedNoise>;
+  using Ukf = estimator::Ukf<double, LinearModel, FixedNoise>;
+  estimator::FilterConfig c = test::linearConfig();
+  c.input_noise = {0.3, 0.2};  // B diag(sd^2) B' is then of Q's size
+  const Eigen::Vector2d variance(0.3 * 0.3, 0.2 * 0.2);
+  const LinearModel<double> model;
+  const Mat5 input_q = model.B * variance.asDiagonal() * model.B.transpose();
+  const auto [ex, ep] = compareWithTextbook<Ekf>(c, 500, input_q);
+  EXPECT_LT(ex, 1e-12);
+  EXPECT_LT(ep, 1e-12);
+  const auto [ux, up] = compareWithTextbook<Ukf>(c, 500, input_q);
+  EXPECT_LT(ux, 1e-9);
+  EXPECT_LT(up, 1e-9);
+  // And the term matters: the textbook filter with Q alone differs.
+  EXPECT_GT(compareWithTextbook<Ekf>(c, 500).second, 1e-3);
 }
 
 TEST(LinearFilter, EkfIsTheTextbookKalmanFilter) {

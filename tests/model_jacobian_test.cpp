@@ -102,6 +102,50 @@ TEST(ModelJacobian, MatchesFiniteDifferencesAndAutoDiff) {
   EXPECT_GT(kinematic_points, 0) << "the grid must reach the kinematic low-speed mode";
 }
 
+// The input Jacobian df/du (the filters' input-noise term) against central differences of f in
+// u and AutoDiff seeded on u, over the same grid plus a clamped steering angle and an ax that
+// unloads the front axle completely (both pass no input change on).
+TEST(ModelJacobian, InputJacobianMatchesFiniteDifferencesAndAutoDiff) {
+  using AD2 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 2, 1>>;
+  const Model model;
+  const SingleTrackModel<AD2> ad_model;
+  const double dt = 0.01;
+  std::vector<Point> pts = grid();
+  pts.push_back({Model::State(20.0, 0.5, 0.3, 500.0, -300.0), Model::Input(1.2, 0.5)});
+  pts.push_back({Model::State(20.0, 0.5, 0.3, 500.0, -300.0), Model::Input(0.05, 40.0)});
+  int clamped = 0, unloaded = 0;
+  for (const Point& p : pts) {
+    const Model::Context c = model.context(p.u, p.x(0), LateralMode::kDynamic);
+    clamped += c.steering_clamped ? 1 : 0;
+    unloaded += c.fz.front == 0.0 ? 1 : 0;
+    const Model::InputMatrix B = model.inputJacobian(c, p.x, dt);
+    Model::InputMatrix B_fd;
+    for (int j = 0; j < 2; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(p.u(j)));
+      Model::Input up = p.u, um = p.u;
+      up(j) += h;
+      um(j) -= h;
+      // The mode is the one of the point itself: differencing must not cross the hysteresis.
+      Model::Context cp = model.context(up, p.x(0), LateralMode::kDynamic);
+      Model::Context cm = model.context(um, p.x(0), LateralMode::kDynamic);
+      cp.mode = cm.mode = c.mode;
+      B_fd.col(j) = (model.derivative(cp, p.x) - model.derivative(cm, p.x)) * dt / (2 * h);
+    }
+    expectClose(B, B_fd, "df/du vs finite difference", p);
+
+    Eigen::Matrix<AD2, 5, 1> xa;
+    for (int j = 0; j < 5; ++j) xa(j) = AD2(p.x(j));
+    const Eigen::Matrix<AD2, 2, 1> ua(AD2(p.u(0), 2, 0), AD2(p.u(1), 2, 1));
+    const auto ca = ad_model.context(ua, xa(0), LateralMode::kDynamic);
+    const auto fa = ad_model.transition(ca, xa, AD2(dt));
+    Model::InputMatrix B_ad;
+    for (int i = 0; i < 5; ++i) B_ad.row(i) = fa(i).derivatives().transpose();
+    expectClose(B, B_ad, "df/du vs AutoDiff", p);
+  }
+  EXPECT_EQ(clamped, 1);
+  EXPECT_EQ(unloaded, 1);
+}
+
 TEST(ModelJacobian, StructureTheBenchmarksRelyOn) {
   const Model model;
   const Model::State x(25.0, 0.4, 0.2, 1000.0, -500.0);

@@ -35,6 +35,7 @@ class LinearModel {
   using Measurement = Eigen::Matrix<T, 3, 1>;
   using MeasurementMatrix = Eigen::Matrix<T, 3, 5>;
   using Input = Eigen::Matrix<T, 2, 1>;
+  using InputMatrix = Eigen::Matrix<T, 5, 2>;
   struct Context {
     Input u;
     model::LateralMode mode;
@@ -61,6 +62,7 @@ class LinearModel {
   StateMatrix transitionJacobian(const Context&, const State&, const T&) const { return A; }
   Measurement measure(const Context&, const State& x) const { return C * x; }
   MeasurementMatrix measurementJacobian(const Context&, const State&) const { return C; }
+  InputMatrix inputJacobian(const Context&, const State&, const T&) const { return B; }
 
   StateMatrix A;
   Eigen::Matrix<T, 5, 2> B;
@@ -113,6 +115,7 @@ inline estimator::FilterConfig linearConfig() {
   c.adaptation_start_steps = 0;
   c.bounds.q_floor = {1e-12, 1e-12, 1e-12, 1e-12, 1e-12};
   c.bounds.r_floor = {1e-12, 1e-12, 1e-12};
+  c.input_noise = {0.0, 0.0};
   return c;
 }
 

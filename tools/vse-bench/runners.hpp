@@ -25,17 +25,20 @@ namespace vse::bench {
 
 // The default tunables, with the adaptive techniques adapting Q and R as the paper does (the
 // costlier form, and the one table 11's comparison is about; by default they adapt Q only).
-inline estimator::FilterConfig benchConfig() {
+// exact_inputs drops the input-noise term (FilterConfig::input_noise), as the paper does, so
+// that its cost can be read off.
+inline estimator::FilterConfig benchConfig(bool exact_inputs = false) {
   estimator::FilterConfig c = estimator::defaultConfig();
   c.adapt_measurement_noise = true;
+  if (exact_inputs) c.input_noise = {0.0, 0.0};
   return c;
 }
 
 // One estimator step: predict + update + adaptation + gating + status.
-template <typename Filter>
+template <typename Filter, bool kExactInputs = false>
 struct StepRunner {
   using T = typename Filter::Scalar;
-  Filter filter{benchConfig()};
+  Filter filter{benchConfig(kExactInputs)};
   std::vector<typename Filter::Input> u;
   std::vector<typename Filter::Measurement> y;
   StepRunner() {
@@ -52,6 +55,9 @@ struct StepRunner {
     benchmark::DoNotOptimize(filter.step(u[i], y[i]));
   }
 };
+
+template <typename Filter>
+using ExactInputsStepRunner = StepRunner<Filter, true>;
 
 // The model alone: context (sin/cos of delta), f, F, h, H.
 template <typename T>

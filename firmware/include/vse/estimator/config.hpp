@@ -54,14 +54,22 @@ struct FilterConfig {
   std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};   // diagonal of P0, SI^2
   std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};  // diagonal of Q0, per step
   std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};              // diagonal of R0
-  double cm_forgetting = 0.997;                                 // b of eq 53
+  // One-sigma noise of the input sensors: road-wheel angle (rad) and ax (m/s^2), the simulator's
+  // documented levels (0.1 deg at the handwheel; an ESC-class accelerometer, NOTES section 5).
+  // The inputs are readings, not truths: each predict adds their noise carried through the
+  // model, G diag(sd^2) G' with G = df/du (FilterCore::addInputNoise), on top of Q. Through eq
+  // 9's load transfer the accelerometer's noise becomes lateral-force noise that grows with the
+  // slip angle, which a constant Q cannot follow (matched J-turn, docs/results-commentary.md).
+  // Zero switches a term off; the paper treats the inputs as exact (paperConfig).
+  std::array<double, 2> input_noise = {1e-4, 0.1};
+  double cm_forgetting = 0.997;  // b of eq 53
   // Q/R adaptation starts after this many steps since (re)start: the first innovations carry
   // the P0 transient (H P0 H' dwarfs R), and CM's d_0 = 1 would otherwise write it into R.
   int adaptation_start_steps = 100;
   // Which covariances the CM/MLP techniques adapt (noise_adaptation.hpp: identifiability). By
   // default Q only, with R0 from the sensors' data sheets: adapting both (the paper's form,
-  // paperConfig) cannot tell Q from R, and on the RAV4 drive it let the MLP-RAEKF's speed error
-  // reach 2.9 m/s, 0.40 m/s RMS against 0.040 adapting Q (docs/real-data.md).
+  // paperConfig) cannot tell Q from R, and on the RAV4 drive (session 8) it let the MLP-RAEKF's
+  // speed error reach 2.9 m/s, 0.40 m/s RMS against 0.040 adapting Q (docs/real-data.md).
   bool adapt_process_noise = true;
   bool adapt_measurement_noise = false;
   NoiseBounds bounds{};
@@ -74,7 +82,8 @@ struct FilterConfig {
 // Default: x0 from the paper but no force guess; Q from the size of the linear-tire model's
 // error per 10 ms step (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors
 // (NOTES section 5: Vx 0.05 m/s, r 3.2e-3 rad/s, ay 0.1 m/s^2 sigma); UKF weights all positive
-// (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2). The adaptive techniques adapt Q only.
+// (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2). The adaptive techniques adapt Q only, and
+// every technique counts the input sensors' noise (FilterConfig::input_noise).
 inline FilterConfig defaultConfig() {
   return FilterConfig{};
 }
@@ -97,9 +106,10 @@ inline const char* adaptedNoise(const FilterConfig& config) {
 }
 
 // The paper: x0 = [30, 0.01, 0.001, 50000, 50000], Q0 = R0 = 0.64 I (eq 68), UKF alpha 0.005,
-// kappa 0.01, beta 2, Q and R both adapted. The paper gives no P0; this preset uses the default one
-// with the force variances widened to the 50 kN guess. The paper has no gate, so it is off here.
-// Its UKF weights are extreme (W0m about -4e4): tests/ukf_test.cpp measures what that costs.
+// kappa 0.01, beta 2, Q and R both adapted, inputs taken as exact. The paper gives no P0; this
+// preset uses the default one with the force variances widened to the 50 kN guess. The paper has no
+// gate, so it is off here. Its UKF weights are extreme (W0m about -4e4): tests/ukf_test.cpp
+// measures what that costs.
 inline FilterConfig paperConfig() {
   FilterConfig c{};
   c.x0 = {30.0, 0.01, 0.001, 50000.0, 50000.0};
@@ -109,6 +119,7 @@ inline FilterConfig paperConfig() {
   c.gate.enabled = false;
   c.unscented = {0.005, 2.0, 0.01};
   c.adapt_measurement_noise = true;
+  c.input_noise = {0.0, 0.0};
   return c;
 }
 

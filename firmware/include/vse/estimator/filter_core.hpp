@@ -31,6 +31,7 @@ class FilterCore {
   using Model = ModelT<T>;
   static constexpr int N = Model::kStates;
   static constexpr int M = Model::kMeasurements;
+  static constexpr int U = Model::kInputs;
   using StateVector = Eigen::Matrix<T, N, 1>;
   using StateMatrix = Eigen::Matrix<T, N, N>;
   using MeasurementVector = Eigen::Matrix<T, M, 1>;
@@ -66,6 +67,11 @@ class FilterCore {
       limits_.r_floor[i] = T(c.bounds.r_floor[i]);
       limits_.r_ceiling[i] = T(c.bounds.r_ceiling[i]);
       gate_chi2_[i] = T(c.gate.chi2[i]);
+    }
+    input_noise_ = false;
+    for (int j = 0; j < U; ++j) {
+      input_sd_[j] = T(c.input_noise[j]);
+      input_noise_ = input_noise_ || c.input_noise[j] != 0.0;
     }
     limits_.adapt_q = c.adapt_process_noise;
     limits_.adapt_r = c.adapt_measurement_noise;
@@ -209,6 +215,29 @@ class FilterCore {
     const Context& held = input_held_ ? contexts_[current_context_ ^ 1u] : ctx;
     input_held_ = true;
     return {held, ctx};
+  }
+
+  // P- += G diag(sd^2) G', G = df/du at the prior estimate x_si (SI) with the
+  // prediction's context, in scaled coordinates (config.hpp FilterConfig::input_noise). The
+  // covariance adaptation then estimates Q beyond this term: the S it matches includes it.
+  // The random-walk rows of G are zero (Model::inputJacobian), so only the block
+  // above kRandomWalkStart changes. Nothing when every input's noise is zero.
+  [[gnu::always_inline]] void addInputNoise(const Context& ctx, const StateVector& x_si) {
+    if (!input_noise_) return;
+    constexpr int D = Model::kRandomWalkStart;
+    const typename Model::InputMatrix G = model_.inputJacobian(ctx, x_si, dt_);
+    T g[D][U];  // scaled rows of G diag(sd)
+    VSE_UNROLL for (int i = 0; i < D; ++i) {
+      VSE_UNROLL for (int j = 0; j < U; ++j) g[i][j] = G(i, j) * (input_sd_[j] / scale(i));
+    }
+    VSE_UNROLL for (int i = 0; i < D; ++i) {
+      VSE_UNROLL for (int k = i; k < D; ++k) {
+        T s = T(0);
+        VSE_UNROLL for (int j = 0; j < U; ++j) s += g[i][j] * g[k][j];
+        P_(i, k) += s;
+        if (k != i) P_(k, i) += s;
+      }
+    }
   }
 
   std::uint8_t availableMask(const Measurement& y) {
@@ -364,6 +393,8 @@ class FilterCore {
   std::uint16_t row_rejections_[M] = {};  // consecutive gate rejections of each row
   std::uint32_t adaptation_start_ = 0;
   Input last_input_ = Input::Zero();
+  T input_sd_[U] = {};  // FilterConfig::input_noise
+  bool input_noise_ = false;
   Context contexts_[2] = {};  // this step's and the previous step's (beginStep)
   std::uint8_t current_context_ = 0;
   bool input_held_ = false;  // contexts_ holds a previous step's input

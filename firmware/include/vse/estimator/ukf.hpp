@@ -162,16 +162,20 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
   if (!factorCovariance(L, y)) return this->status_;
   StateVector chi[kSigmaPoints];
   StateVector plus, minus;
+  const StateVector prior = this->x_;
   chi[0] = propagate(ctx.predict, this->x_);
   VSE_UNROLL for (int c = 0; c < N; ++c) {
     sigmaPair(L, c, plus, minus);
     chi[1 + c] = propagate(ctx.predict, plus);
     chi[1 + N + c] = propagate(ctx.predict, minus);
   }
-  // Eq 39-40, as deviations from the central point; P- = sample covariance + Q.
+  // Eq 39-40, as deviations from the central point; P- = sample covariance + Q, plus the input
+  // sensors' noise to first order about the prior mean (the EKF's term: the inputs are not
+  // sigma-point dimensions).
   T d[kSigmaPoints][N];
   this->x_ = meanAndDeviations(chi, d);
   sampleCovariance(d, this->Q_, this->P_);
+  this->addInputNoise(ctx.predict, this->toSI(prior));
 
   const std::uint8_t available = this->availableMask(y);
   if (available != 0) {

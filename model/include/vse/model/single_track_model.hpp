@@ -71,13 +71,15 @@ class SingleTrackModel {
   using Measurement = Eigen::Matrix<T, kMeasurements, 1>;
   using MeasurementMatrix = Eigen::Matrix<T, kMeasurements, kStates>;
   using Input = Eigen::Matrix<T, kInputs, 1>;
+  using InputMatrix = Eigen::Matrix<T, kStates, kInputs>;
 
   // Everything that depends on the input only: computed once a step and shared by f, F, h, H
   // (and by every sigma point of the UKF).
   struct Context {
     T delta;  // road-wheel angle after clamping, rad
     T sin_delta, cos_delta, tan_delta;
-    T cf, cr;  // axle cornering stiffness at the current load transfer, N/rad
+    T cf, cr;         // axle cornering stiffness at the current load transfer, N/rad
+    AxleLoads<T> fz;  // axle loads of eq 9, N (the input Jacobian's load-transfer path)
     LateralMode mode;
     bool reversing;
     bool steering_clamped;
@@ -96,7 +98,10 @@ class SingleTrackModel {
         v_low_(T(options.low_speed_threshold)),
         v_hyst_(T(options.low_speed_hysteresis)),
         v_div_(T(options.min_divisor_speed)),
-        max_steer_(T(options.max_steering_angle)) {}
+        max_steer_(T(options.max_steering_angle)),
+        load_transfer_(T(vehicle.mass * vehicle.cg_height / vehicle.wheelbase())),
+        front_slope_(vehicle, true),
+        rear_slope_(vehicle, false) {}
 
   const VehicleParams& vehicle() const { return vehicle_; }
   const ModelOptions& options() const { return options_; }
@@ -119,9 +124,9 @@ class SingleTrackModel {
     c.sin_delta = sin(delta);
     c.cos_delta = cos(delta);
     c.tan_delta = c.sin_delta / c.cos_delta;  // |delta| <= max_steering_angle < pi/2
-    const AxleLoads<T> fz = axleLoads<T>(vehicle_, u(kAx));
-    c.cf = axleCorneringStiffness<T>(vehicle_, fz.front, true);
-    c.cr = axleCorneringStiffness<T>(vehicle_, fz.rear, false);
+    c.fz = axleLoads<T>(vehicle_, u(kAx));
+    c.cf = axleCorneringStiffness<T>(vehicle_, c.fz.front, true);
+    c.cr = axleCorneringStiffness<T>(vehicle_, c.fz.rear, false);
     if (previous == LateralMode::kDynamic) {
       c.mode = (vx < v_low_) ? LateralMode::kKinematic : LateralMode::kDynamic;
     } else {
@@ -136,6 +141,7 @@ class SingleTrackModel {
   // forces, and the gradients they do not use then cost nothing (left to the compiler's
   // heuristics, the UKF's eleven sigma points paid for them in some builds and not in others).
   struct LateralForces {
+    T alpha_f, alpha_r;  // slip angles, rad
     T fyf, fyr;
     T dfyf[3], dfyr[3];
   };
@@ -149,6 +155,8 @@ class SingleTrackModel {
     const T alpha_f = c.delta - front_lateral * iv;
     const T alpha_r = -rear_lateral * iv;
     LateralForces f{};
+    f.alpha_f = alpha_f;
+    f.alpha_r = alpha_r;
     f.fyf = c.cf * alpha_f;
     f.fyr = c.cr * alpha_r;
     const T iv2 = vx_active ? iv * iv : T(0);
@@ -232,6 +240,45 @@ class SingleTrackModel {
     return F;
   }
 
+  // df/du = dg/du dt: how an error in the inputs (sensor readings: steering angle and ax) moves
+  // the prediction, so that the filters can count their noise as process noise
+  // (FilterConfig::input_noise). Steering enters the slip angle and the force
+  // projections; ax enters only through eq 9's load transfer, which changes the cornering
+  // stiffnesses. A clamped steering angle or an axle load clamped at zero passes no input change
+  // on. The rows of the random-walk states are zero.
+  [[gnu::always_inline]] InputMatrix inputJacobian(const Context& c, const State& x,
+                                                   const T& dt) const {
+    InputMatrix B = InputMatrix::Zero();
+    const T vx = x(kVx), fxf = x(kFxf);
+    if (c.mode == LateralMode::kDynamic) {
+      const LateralForces f = lateralForces(c, x);
+      // Fy = C(Fz) alpha: dFy/dax = (dC/dFz)(dFz/dax) alpha; dFyf/d(delta) = Cf.
+      const T dfyf_dax =
+          c.fz.front > T(0) ? -front_slope_(c.fz.front) * load_transfer_ * f.alpha_f : T(0);
+      const T dfyr_dax =
+          c.fz.rear > T(0) ? rear_slope_(c.fz.rear) * load_transfer_ * f.alpha_r : T(0);
+      const T along = fxf + c.cf;  // d(Fxf sin + Fyf cos)/d(delta) = (Fxf + Cf) cos - Fyf sin
+      const T across = along * c.cos_delta - f.fyf * c.sin_delta;
+      B(kVx, kSteer) = -(along * c.sin_delta + f.fyf * c.cos_delta) * inv_m_;
+      B(kVy, kSteer) = across * inv_m_;
+      B(kYawRate, kSteer) = lf_ * across * inv_iz_;
+      B(kVx, kAx) = -c.sin_delta * dfyf_dax * inv_m_;
+      B(kVy, kAx) = (c.cos_delta * dfyf_dax + dfyr_dax) * inv_m_;
+      B(kYawRate, kAx) = (lf_ * c.cos_delta * dfyf_dax - lr_ * dfyr_dax) * inv_iz_;
+    } else {
+      const T sec2 = T(1) + c.tan_delta * c.tan_delta;
+      B(kVx, kSteer) = -fxf * c.sin_delta * inv_m_;
+      B(kVy, kSteer) = vx * lr_ * sec2 * inv_l_ * inv_tau_;
+      B(kYawRate, kSteer) = vx * sec2 * inv_l_ * inv_tau_;
+    }
+    if (c.steering_clamped) B.col(kSteer).setZero();  // d(clamped delta)/d(delta) = 0
+    VSE_UNROLL for (int i = 0; i < kRandomWalkStart; ++i) {
+      B(i, kSteer) *= dt;
+      B(i, kAx) *= dt;
+    }
+    return B;
+  }
+
   // h(x, u), eq 16/28.
   [[gnu::always_inline]] Measurement measure(const Context& c, const State& x) const {
     Measurement y;
@@ -268,6 +315,8 @@ class SingleTrackModel {
   VehicleParams vehicle_;
   ModelOptions options_;
   T inv_m_, inv_iz_, lf_, lr_, inv_l_, inv_tau_, v_low_, v_hyst_, v_div_, max_steer_;
+  T load_transfer_;  // m h / L: dFzr/dax = -dFzf/dax (eq 9), kg
+  CorneringStiffnessLoadSlope<T> front_slope_, rear_slope_;
 };
 
 }  // namespace vse::model

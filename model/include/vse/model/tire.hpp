@@ -75,4 +75,33 @@ T axleCorneringStiffness(const VehicleParams& p, T fz_axle, bool front) {
   return n * bcd_per_deg * T(180.0 / std::numbers::pi);
 }
 
+// d(axleCorneringStiffness)/d(fz_axle), N/rad per N, for one axle: how the stiffness follows
+// the load transfer of eq 9 (the model's input Jacobian, single_track_model.hpp). For the Magic
+// Formula slope, d/dq [2q / (1 + q^2)] = 2 (1 - q^2) / (1 + q^2)^2 with q = Fz / (n 1000 a4).
+// The constants are converted to T once: it runs every step, and a double expression there
+// would be software arithmetic on a single-precision FPU (the Cortex-M4F, docs/targets.md).
+template <typename T>
+class CorneringStiffnessLoadSlope {
+ public:
+  CorneringStiffnessLoadSlope(const VehicleParams& p, bool front)
+      : proportional_(p.stiffness_source == StiffnessSource::kLoadProportional),
+        per_load_(T(front ? p.front_stiffness_per_load : p.rear_stiffness_per_load)),
+        inv_q_(T(1.0 / (p.tires_per_axle * 1000.0 * p.tire_lateral.a4))),
+        scale_(
+            T(2.0 * p.tire_lateral.a3 * 180.0 / std::numbers::pi / (1000.0 * p.tire_lateral.a4))) {}
+
+  T operator()(const T& fz_axle) const {
+    if (proportional_) return per_load_;
+    const T q = fz_axle * inv_q_;
+    const T q2 = q * q;
+    return scale_ * (T(1) - q2) / ((T(1) + q2) * (T(1) + q2));
+  }
+
+ private:
+  bool proportional_;
+  T per_load_;  // N/rad per N
+  T inv_q_;     // 1/N
+  T scale_;     // N/rad per N
+};
+
 }  // namespace vse::model
