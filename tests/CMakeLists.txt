@@ -84,6 +84,14 @@ add_test(NAME cli_adapt_noise_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate>
     -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_adapted_noise_matters.cmake)
+foreach(bad IN ITEMS 0.1 -1,0.1 0.1,x 0.1,0.1,0.1 nan,0.1)
+  add_test(NAME cli_bad_input_noise_${bad} COMMAND ${estimate} --input-noise ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+  set_tests_properties(cli_bad_input_noise_${bad} PROPERTIES WILL_FAIL TRUE)
+endforeach()
+add_test(NAME cli_input_noise_reaches_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate>
+    -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_input_noise_matters.cmake)
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_malformed_line_names_the_line

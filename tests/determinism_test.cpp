@@ -57,15 +57,14 @@ TEST(Determinism, TwoRunsAreBitIdenticalForEveryTechnique) {
 }
 
 // Float against double on the golden input, per technique, default tunables (adaptive
-// techniques adapt Q). Measured on x86-64 (g++ 12, -O2):
-//   EKF, CM-RAEKF, MLP-RAEKF, UKF, MLP-RAUKF  max |d beta| <= 2e-8 rad, max |d r| <= 5e-8 rad/s
-//   CM-RAUKF                                   max |d beta| 4.1e-6 rad, max |d r| 1.5e-5 rad/s
-// CM's Q falls back from its unbiased (eq 55) to its biased form (eq 57) whenever the first
-// loses definiteness: a switch, and in the UKF float's rounding moves where it switches (105
-// steps against double's 108 of 2001; they first differ at step 379). Bounded at about 3x the
-// figure. (Until session 7 the MLP-RAEKF's Q had such a switch, full candidate to diagonal, and
-// differed by 6.9e-4 rad and 1.5e-2 rad/s here; its Q is now adapted on the diagonal, a continuous
-// update.)
+// techniques adapt Q). Measured in session 9 (g++ 12, -O2): every technique within
+// max |d beta| 2.0e-8 rad and max |d r| 6.4e-8 rad/s on x86-64 and aarch64, but for the
+// CM-RAUKF on aarch64: 4.05e-6 rad and 1.48e-5 rad/s. CM's Q falls back from its unbiased
+// (eq 55) to its biased form (eq 57) whenever the first loses definiteness, a switch that
+// float's rounding can move, and libm's last bits decide where (session 8, x86-64: the same
+// 4.1e-6 rad; session 9's input-noise term happened to remove it there). Bounded at about 3x
+// the figure. (Until session 7 the MLP-RAEKF's Q had such a switch too, full candidate to
+// diagonal: 6.9e-4 rad and 1.5e-2 rad/s here.)
 TEST(FloatBuild, StaysFiniteAndCloseToDouble) {
   const tools::SensorLog log = exampleLog();
   const estimator::FilterConfig c = configFor(log);

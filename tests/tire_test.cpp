@@ -35,6 +35,24 @@ TEST(Tire, EstimatorStiffnessIsTheTruthSlopeAtZeroSlip) {
   }
 }
 
+// The stiffness's load slope (the input Jacobian's ax path) is the derivative of the axle
+// stiffness, for both stiffness sources, on both sides of the Magic Formula slope's peak load
+// (q = 1, about 2 a4 kN an axle).
+TEST(Tire, StiffnessLoadSlopeIsTheDerivativeOfTheStiffness) {
+  for (const VehicleParams& p : {paperVehicle(), paperConsistentLinearVehicle()}) {
+    for (bool front : {true, false}) {
+      const CorneringStiffnessLoadSlope<double> slope(p, front);
+      for (double fz : {1000.0, 5000.0, 8456.0, 20000.0, 40000.0}) {
+        const double h = 1e-5 * fz;
+        const double fd = (axleCorneringStiffness<double>(p, fz + h, front) -
+                           axleCorneringStiffness<double>(p, fz - h, front)) /
+                          (2 * h);
+        EXPECT_NEAR(slope(fz), fd, 1e-6 * std::abs(fd) + 1e-9) << "fz " << fz;
+      }
+    }
+  }
+}
+
 TEST(Tire, StaticStiffnessMatchesNotes) {
   const VehicleParams p = paperVehicle();
   // NOTES section 2: static loads 8456 / 5475 N (g = 9.81; standard gravity 9.80665 here gives

@@ -35,13 +35,13 @@ inline estimator::FilterConfig benchConfig(bool exact_inputs = false) {
 }
 
 // One estimator step: predict + update + adaptation + gating + status.
-template <typename Filter, bool kExactInputs = false>
-struct StepRunner {
+template <typename Filter, bool kExactInputs>
+struct StepRunnerOf {
   using T = typename Filter::Scalar;
   Filter filter{benchConfig(kExactInputs)};
   std::vector<typename Filter::Input> u;
   std::vector<typename Filter::Measurement> y;
-  StepRunner() {
+  StepRunnerOf() {
     for (const Sample& s : samples()) {
       u.emplace_back(T(s.delta), T(s.ax));
       typename Filter::Measurement m;
@@ -57,7 +57,9 @@ struct StepRunner {
 };
 
 template <typename Filter>
-using ExactInputsStepRunner = StepRunner<Filter, true>;
+using StepRunner = StepRunnerOf<Filter, false>;
+template <typename Filter>
+using ExactInputsStepRunner = StepRunnerOf<Filter, true>;
 
 // The model alone: context (sin/cos of delta), f, F, h, H.
 template <typename T>

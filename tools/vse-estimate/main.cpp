@@ -1,5 +1,6 @@
 // vse-estimate: runs one of the six estimator techniques over a sensor log (CSV) and writes the
 // estimates (CSV). See --help.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "input_noise_option.hpp"
 #include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "sensor_log.hpp"
@@ -35,8 +37,11 @@ Options:
   --adapt-noise both|q|r  what cm and mlp adapt: q, Q with R held at R0 (the default preset's:
                      R from the sensors' data sheets), both (the paper's form, and the paper
                      preset's), r, R with Q held at Q0
+  --input-noise SD_DELTA,SD_AX  one-sigma noise of the input sensors, road-wheel angle rad and
+                     ax m/s^2, counted as process noise (default: the preset's; default
+                     1e-4,0.1; paper 0,0: the inputs taken as exact)
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
-                     weights, adapting both)
+                     weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
   --dt SECONDS       step period (default: the log's mean sample period)
   --quiet            no summary on standard error
@@ -54,6 +59,8 @@ struct Options {
   bool single_precision = false;
   bool paper_preset = false;
   std::string adapted_noise;  // empty: the preset's
+  bool input_noise_given = false;
+  std::array<double, 2> input_noise{};  // if given
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -82,7 +89,7 @@ int parseArgs(int argc, char** argv, Options& o) {
       o.quiet = true;
     } else if (a == "--input" || a == "--output" || a == "--filter" || a == "--adapt" ||
                a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt" ||
-               a == "--adapt-noise") {
+               a == "--adapt-noise" || a == "--input-noise") {
       if (!value(v)) return fail(a + " needs a value (see --help)");
       if (a == "--input") {
         o.input = v;
@@ -113,6 +120,10 @@ int parseArgs(int argc, char** argv, Options& o) {
         if (!vse::estimator::setAdaptedNoise(v, check))
           return fail("--adapt-noise must be both, q or r, not '" + v + "'");
         o.adapted_noise = v;
+      } else if (a == "--input-noise") {
+        if (!vse::tools::parseInputNoise(v, o.input_noise))
+          return fail("--input-noise must be SD_DELTA,SD_AX, two numbers >= 0, not '" + v + "'");
+        o.input_noise_given = true;
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");
         o.single_precision = (v == "float");
@@ -154,7 +165,8 @@ void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& 
   }
 }
 
-void printSummary(const Options& o, const vse::tools::SensorLog& log, double dt,
+void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
+                  const vse::tools::SensorLog& log, double dt,
                   const std::vector<vse::tools::EstimateRow>& rows) {
   long fused[3] = {0, 0, 0}, rejected[3] = {0, 0, 0};
   long predict_only = 0;
@@ -173,9 +185,11 @@ void printSummary(const Options& o, const vse::tools::SensorLog& log, double dt,
       if (e.nis > max_nis) max_nis = e.nis;
     }
   }
-  std::fprintf(stderr, "vse-estimate: %s (%s, preset %s, adapts %s), %zu rows, dt %.4f s\n",
+  std::fprintf(stderr,
+               "vse-estimate: %s (%s, preset %s, adapts %s, input noise %s), %zu rows, dt %.4f s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
-               o.paper_preset ? "paper" : "default", o.adapted_noise.c_str(), rows.size(), dt);
+               o.paper_preset ? "paper" : "default", o.adapted_noise.c_str(),
+               vse::tools::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);
@@ -201,6 +215,7 @@ int main(int argc, char** argv) {
       o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
   if (o.adapted_noise.empty()) o.adapted_noise = vse::estimator::adaptedNoise(config);
   vse::estimator::setAdaptedNoise(o.adapted_noise, config);
+  if (o.input_noise_given) config.input_noise = o.input_noise;
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);
@@ -229,6 +244,6 @@ int main(int argc, char** argv) {
   }
   writeEstimates(out, rows, o.single_precision);
   if (out != stdout && std::fclose(out) != 0) return fail("error writing '" + o.output + "'");
-  if (!o.quiet) printSummary(o, log, dt, rows);
+  if (!o.quiet) printSummary(o, config, log, dt, rows);
   return 0;
 }

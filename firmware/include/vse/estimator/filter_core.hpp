@@ -217,11 +217,12 @@ class FilterCore {
     return {held, ctx};
   }
 
-  // P- += G diag(sd^2) G', G = df/du at the prior estimate x_si (SI) with the
-  // prediction's context, in scaled coordinates (config.hpp FilterConfig::input_noise). The
-  // covariance adaptation then estimates Q beyond this term: the S it matches includes it.
-  // The random-walk rows of G are zero (Model::inputJacobian), so only the block
-  // above kRandomWalkStart changes. Nothing when every input's noise is zero.
+  // The input sensors' noise as process noise (config.hpp FilterConfig::input_noise):
+  // P- += G diag(sd^2) G', G = df/du at the prior estimate x_si (SI) with the prediction's
+  // context, in scaled coordinates. The covariance adaptation then estimates the Q beyond this
+  // term, since the S it matches includes it. The random-walk rows of G are zero
+  // (Model::inputJacobian), so only the block above kRandomWalkStart changes. Nothing when every
+  // input's noise is zero.
   [[gnu::always_inline]] void addInputNoise(const Context& ctx, const StateVector& x_si) {
     if (!input_noise_) return;
     constexpr int D = Model::kRandomWalkStart;

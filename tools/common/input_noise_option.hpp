@@ -1,0 +1,39 @@
+// The command-line form of FilterConfig::input_noise shared by vse-estimate and vse-eval:
+// "SD_DELTA,SD_AX", the one-sigma noise of the road-wheel angle (rad) and of ax (m/s^2), each
+// finite and at least zero (zero: that input is taken as exact).
+#pragma once
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace vse::tools {
+
+// False, and `out` unchanged, unless `text` is two such numbers separated by one comma.
+inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
+  const std::size_t comma = text.find(',');
+  if (comma == std::string_view::npos) return false;
+  std::array<double, 2> v{};
+  const std::string_view parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+  for (int i = 0; i < 2; ++i) {
+    const char* begin = parts[i].data();
+    const char* end = begin + parts[i].size();
+    const auto [ptr, ec] = std::from_chars(begin, end, v[i]);
+    if (ec != std::errc{} || ptr != end || parts[i].empty() || !std::isfinite(v[i]) || v[i] < 0.0)
+      return false;
+  }
+  out = v;
+  return true;
+}
+
+// The same numbers as text, shortest round-trip form ("0.0001,0.1").
+inline std::string formatInputNoise(const std::array<double, 2>& sd) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g,%g", sd[0], sd[1]);
+  return buf;
+}
+
+}  // namespace vse::tools
