@@ -38,8 +38,8 @@ Options:
                      R from the sensors' data sheets), both (the paper's form, and the paper
                      preset's), r, R with Q held at Q0
   --input-noise SD_DELTA,SD_AX  one-sigma noise of the input sensors, road-wheel angle rad and
-                     ax m/s^2, counted as process noise (default: the preset's; default
-                     1e-4,0.1; paper 0,0: the inputs taken as exact)
+                     ax m/s^2, counted as process noise (default: the preset's, 0.0001,0.1;
+                     the paper preset's is 0,0, the inputs taken as exact)
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
