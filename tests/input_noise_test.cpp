@@ -4,9 +4,10 @@
 // and without it. The term must make the estimate both more accurate in r and more consistent.
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <vector>
 
 #include "maneuver.hpp"
+#include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "simulator.hpp"
 
@@ -27,21 +28,19 @@ Figures runJTurn(bool input_noise) {
   EXPECT_TRUE(tools::Maneuver::builtIn("jturn", sc.car, sc.initial_speed, m));
   const auto samples = tools::simulate(m, sc);
   tools::TruthStates truth;
+  std::vector<double> r_true;
   for (const auto& s : samples) {
     truth.push_back({s.vx_true, s.vy_true, s.r_true, s.fxf_true, s.fxr_true});
+    r_true.push_back(s.r_true);
   }
   estimator::FilterConfig c = estimator::defaultConfig();
   if (!input_noise) c.input_noise = {0.0, 0.0};
-  const auto rows = tools::runFilter<estimator::MlpRaekf<double>>(
-      tools::toSensorLog(samples), tools::withInitialSpeed(c, tools::toSensorLog(samples)), &truth);
-  double se = 0.0, nees = 0.0;
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const double e = rows[k].x[2] - samples[k].r_true;
-    se += e * e;
-    nees += rows[k].nees;
-  }
-  const double n = static_cast<double>(rows.size());
-  return {std::sqrt(se / n), nees / n};
+  const tools::SensorLog log = tools::toSensorLog(samples);
+  const auto rows =
+      tools::runFilter<estimator::MlpRaekf<double>>(log, tools::withInitialSpeed(c, log), &truth);
+  std::vector<double> nees;
+  for (const auto& row : rows) nees.push_back(row.nees);
+  return {tools::rmse(tools::stateSeries(rows, 2), r_true), tools::mean(nees)};
 }
 
 TEST(InputNoise, MakesTheMatchedJTurnMoreAccurateAndConsistent) {

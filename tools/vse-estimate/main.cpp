@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,9 +59,8 @@ struct Options {
   vse::estimator::Technique technique{};
   bool single_precision = false;
   bool paper_preset = false;
-  std::string adapted_noise;  // empty: the preset's
-  bool input_noise_given = false;
-  std::array<double, 2> input_noise{};  // if given
+  std::string adapted_noise;                         // empty: the preset's
+  std::optional<std::array<double, 2>> input_noise;  // empty: the preset's
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -121,9 +121,10 @@ int parseArgs(int argc, char** argv, Options& o) {
           return fail("--adapt-noise must be both, q or r, not '" + v + "'");
         o.adapted_noise = v;
       } else if (a == "--input-noise") {
-        if (!vse::tools::parseInputNoise(v, o.input_noise))
+        std::array<double, 2> sd{};
+        if (!vse::tools::parseInputNoise(v, sd))
           return fail("--input-noise must be SD_DELTA,SD_AX, two numbers >= 0, not '" + v + "'");
-        o.input_noise_given = true;
+        o.input_noise = sd;
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");
         o.single_precision = (v == "float");
@@ -215,7 +216,7 @@ int main(int argc, char** argv) {
       o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
   if (o.adapted_noise.empty()) o.adapted_noise = vse::estimator::adaptedNoise(config);
   vse::estimator::setAdaptedNoise(o.adapted_noise, config);
-  if (o.input_noise_given) config.input_noise = o.input_noise;
+  if (o.input_noise) config.input_noise = *o.input_noise;
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);
