@@ -27,7 +27,7 @@ TEST(Tire, EstimatorStiffnessIsTheTruthSlopeAtZeroSlip) {
         const double load = front ? fz.front : fz.rear;
         const double h = 1e-6;  // rad
         const double slope = (truthAxleForce(p, h, load) - truthAxleForce(p, -h, load)) / (2 * h);
-        const double stiffness = axleCorneringStiffness<double>(p, load, front);
+        const double stiffness = AxleCorneringStiffness<double>(p, front)(load);
         EXPECT_NEAR(stiffness / slope, 1.0, 1e-3)
             << "mu " << mu << " ax " << ax << (front ? " front" : " rear");
       }
@@ -41,13 +41,11 @@ TEST(Tire, EstimatorStiffnessIsTheTruthSlopeAtZeroSlip) {
 TEST(Tire, StiffnessLoadSlopeIsTheDerivativeOfTheStiffness) {
   for (const VehicleParams& p : {paperVehicle(), paperConsistentLinearVehicle()}) {
     for (bool front : {true, false}) {
-      const CorneringStiffnessLoadSlope<double> slope(p, front);
+      const AxleCorneringStiffness<double> stiffness(p, front);
       for (double fz : {1000.0, 5000.0, 8456.0, 20000.0, 40000.0}) {
         const double h = 1e-5 * fz;
-        const double fd = (axleCorneringStiffness<double>(p, fz + h, front) -
-                           axleCorneringStiffness<double>(p, fz - h, front)) /
-                          (2 * h);
-        EXPECT_NEAR(slope(fz), fd, 1e-6 * std::abs(fd) + 1e-9) << "fz " << fz;
+        const double fd = (stiffness(fz + h) - stiffness(fz - h)) / (2 * h);
+        EXPECT_NEAR(stiffness.loadSlope(fz), fd, 1e-6 * std::abs(fd) + 1e-9) << "fz " << fz;
       }
     }
   }
@@ -59,8 +57,8 @@ TEST(Tire, StaticStiffnessMatchesNotes) {
   // 3 N less), stiffness 1.58e5 / 1.09e5 N/rad (two tires).
   EXPECT_NEAR(p.staticFrontLoad(), 8456.0 * kGravity / 9.81, 0.5);
   EXPECT_NEAR(p.staticRearLoad(), 5475.0 * kGravity / 9.81, 0.5);
-  EXPECT_NEAR(axleCorneringStiffness<double>(p, p.staticFrontLoad(), true), 1.58e5, 0.01e5);
-  EXPECT_NEAR(axleCorneringStiffness<double>(p, p.staticRearLoad(), false), 1.09e5, 0.01e5);
+  EXPECT_NEAR(AxleCorneringStiffness<double>(p, true)(p.staticFrontLoad()), 1.58e5, 0.01e5);
+  EXPECT_NEAR(AxleCorneringStiffness<double>(p, false)(p.staticRearLoad()), 1.09e5, 0.01e5);
   // The consistent k1 is (2 a3 / a4) / 1000 * 180 / pi = 20.77 1/rad; the paper's literal 360
   // is 17.3x that (17.45x = 1000 pi / 180 for the unrounded 362.5; NOTES section 2).
   const VehicleParams literal = paperLiteralVehicle();

@@ -16,8 +16,8 @@ constexpr double kStart = 2.0;  // s, steering starts here in every built-in
 }  // namespace
 
 double Maneuver::steadyStateSteer(const model::VehicleParams& car, double speed, double ay) {
-  const double cf = model::axleCorneringStiffness<double>(car, car.staticFrontLoad(), true);
-  const double cr = model::axleCorneringStiffness<double>(car, car.staticRearLoad(), false);
+  const double cf = model::AxleCorneringStiffness<double>(car, true)(car.staticFrontLoad());
+  const double cr = model::AxleCorneringStiffness<double>(car, false)(car.staticRearLoad());
   const double L = car.wheelbase();
   const double understeer = car.mass / L * (car.lr / cf - car.lf / cr);  // rad per m/s^2
   return (L / (speed * speed) + understeer) * ay;

@@ -100,8 +100,9 @@ class SingleTrackModel {
         v_div_(T(options.min_divisor_speed)),
         max_steer_(T(options.max_steering_angle)),
         load_transfer_(T(vehicle.mass * vehicle.cg_height / vehicle.wheelbase())),
-        front_slope_(vehicle, true),
-        rear_slope_(vehicle, false) {}
+        loads_(vehicle),
+        front_stiffness_(vehicle, true),
+        rear_stiffness_(vehicle, false) {}
 
   const VehicleParams& vehicle() const { return vehicle_; }
   const ModelOptions& options() const { return options_; }
@@ -124,9 +125,9 @@ class SingleTrackModel {
     c.sin_delta = sin(delta);
     c.cos_delta = cos(delta);
     c.tan_delta = c.sin_delta / c.cos_delta;  // |delta| <= max_steering_angle < pi/2
-    c.fz = axleLoads<T>(vehicle_, u(kAx));
-    c.cf = axleCorneringStiffness<T>(vehicle_, c.fz.front, true);
-    c.cr = axleCorneringStiffness<T>(vehicle_, c.fz.rear, false);
+    c.fz = loads_(u(kAx));
+    c.cf = front_stiffness_(c.fz.front);
+    c.cr = rear_stiffness_(c.fz.rear);
     if (previous == LateralMode::kDynamic) {
       c.mode = (vx < v_low_) ? LateralMode::kKinematic : LateralMode::kDynamic;
     } else {
@@ -253,10 +254,12 @@ class SingleTrackModel {
     if (c.mode == LateralMode::kDynamic) {
       const LateralForces f = lateralForces(c, x);
       // Fy = C(Fz) alpha: dFy/dax = (dC/dFz)(dFz/dax) alpha; dFyf/d(delta) = Cf.
-      const T dfyf_dax =
-          c.fz.front > T(0) ? -front_slope_(c.fz.front) * load_transfer_ * f.alpha_f : T(0);
-      const T dfyr_dax =
-          c.fz.rear > T(0) ? rear_slope_(c.fz.rear) * load_transfer_ * f.alpha_r : T(0);
+      const T dfyf_dax = c.fz.front > T(0)
+                             ? -front_stiffness_.loadSlope(c.fz.front) * load_transfer_ * f.alpha_f
+                             : T(0);
+      const T dfyr_dax = c.fz.rear > T(0)
+                             ? rear_stiffness_.loadSlope(c.fz.rear) * load_transfer_ * f.alpha_r
+                             : T(0);
       const T along = fxf + c.cf;  // d(Fxf sin + Fyf cos)/d(delta) = (Fxf + Cf) cos - Fyf sin
       const T across = along * c.cos_delta - f.fyf * c.sin_delta;
       B(kVx, kSteer) = -(along * c.sin_delta + f.fyf * c.cos_delta) * inv_m_;
@@ -316,7 +319,8 @@ class SingleTrackModel {
   ModelOptions options_;
   T inv_m_, inv_iz_, lf_, lr_, inv_l_, inv_tau_, v_low_, v_hyst_, v_div_, max_steer_;
   T load_transfer_;  // m h / L: dFzr/dax = -dFzf/dax (eq 9), kg
-  CorneringStiffnessLoadSlope<T> front_slope_, rear_slope_;
+  AxleLoadModel<T> loads_;
+  AxleCorneringStiffness<T> front_stiffness_, rear_stiffness_;
 };
 
 }  // namespace vse::model

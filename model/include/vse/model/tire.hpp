@@ -17,15 +17,35 @@ struct AxleLoads {
 };
 
 // Eq 9: Fzf = m g lr / L - m ax h / L, Fzr = m g lf / L + m ax h / L. Clamped at zero so that an
-// extreme ax cannot produce a negative load (a wheel lift, outside the model).
+// extreme ax cannot produce a negative load (a wheel lift, outside the model). The vehicle's
+// constants are converted to T once: this runs every estimator step, where a double expression
+// would be software arithmetic on a single-precision FPU (the Cortex-M4F, docs/targets.md). The
+// operations and their order are those of evaluating the formula in T, so the bits are too.
+template <typename T>
+class AxleLoadModel {
+ public:
+  explicit AxleLoadModel(const VehicleParams& p)
+      : m_(T(p.mass)),
+        h_(T(p.cg_height)),
+        l_(T(p.wheelbase())),
+        static_front_(m_ * T(kGravity) * T(p.lr) / l_),
+        static_rear_(m_ * T(kGravity) * T(p.lf) / l_) {}
+
+  AxleLoads<T> operator()(const T& ax) const {
+    const T transfer = m_ * ax * h_ / l_;
+    const T front = static_front_ - transfer;
+    const T rear = static_rear_ + transfer;
+    return {front > T(0) ? front : T(0), rear > T(0) ? rear : T(0)};
+  }
+
+ private:
+  T m_, h_, l_;                   // kg, m, m
+  T static_front_, static_rear_;  // N
+};
+
 template <typename T>
 AxleLoads<T> axleLoads(const VehicleParams& p, T ax) {
-  const T L = T(p.wheelbase());
-  const T m = T(p.mass);
-  const T transfer = m * ax * T(p.cg_height) / L;
-  const T front = m * T(kGravity) * T(p.lr) / L - transfer;
-  const T rear = m * T(kGravity) * T(p.lf) / L + transfer;
-  return {front > T(0) ? front : T(0), rear > T(0) ? rear : T(0)};
+  return AxleLoadModel<T>(p)(ax);
 }
 
 // Magic Formula coefficients of one tire at vertical load fz_kn (kN), eq 8.
@@ -60,48 +80,48 @@ inline double magicFormulaPeakForce(const PacejkaLateral& a, double mu, double f
   return mu * (a.a1 * fz_kn * fz_kn + a.a2 * fz_kn);
 }
 
-// Cornering stiffness of a whole axle, N/rad, at axle load fz_axle (N).
+// Cornering stiffness of a whole axle, N/rad, as a function of its load fz (N), and its load
+// slope dC/dFz, which carries eq 9's load transfer into the model's input Jacobian
+// (single_track_model.hpp). Constants in T once, as for AxleLoadModel.
 // kMagicFormulaSlope: n * BCD(Fz/n) converted from N/deg to N/rad, where
-// BCD = a3 sin(2 atan(Fz/a4)) = a3 * 2q / (1 + q^2) with q = Fz / a4 (no trig needed). BCD does
-// not depend on mu (D carries mu, B divides it out), so neither does the stiffness.
+// BCD = a3 sin(2 atan(Fz/a4)) = a3 * 2q / (1 + q^2) with q = Fz / (n 1000 a4) (no trig needed),
+// and d/dq [2q / (1 + q^2)] = 2 (1 - q^2) / (1 + q^2)^2. BCD does not depend on mu (D carries
+// mu, B divides it out), so neither does the stiffness.
 template <typename T>
-T axleCorneringStiffness(const VehicleParams& p, T fz_axle, bool front) {
-  if (p.stiffness_source == StiffnessSource::kLoadProportional) {
-    return T(front ? p.front_stiffness_per_load : p.rear_stiffness_per_load) * fz_axle;
-  }
-  const T n = T(p.tires_per_axle);
-  const T q = fz_axle / (n * T(1000.0 * p.tire_lateral.a4));
-  const T bcd_per_deg = T(p.tire_lateral.a3) * T(2) * q / (T(1) + q * q);
-  return n * bcd_per_deg * T(180.0 / std::numbers::pi);
-}
-
-// d(axleCorneringStiffness)/d(fz_axle), N/rad per N, for one axle: how the stiffness follows
-// the load transfer of eq 9 (the model's input Jacobian, single_track_model.hpp). For the Magic
-// Formula slope, d/dq [2q / (1 + q^2)] = 2 (1 - q^2) / (1 + q^2)^2 with q = Fz / (n 1000 a4).
-// The constants are converted to T once: it runs every step, and a double expression there
-// would be software arithmetic on a single-precision FPU (the Cortex-M4F, docs/targets.md).
-template <typename T>
-class CorneringStiffnessLoadSlope {
+class AxleCorneringStiffness {
  public:
-  CorneringStiffnessLoadSlope(const VehicleParams& p, bool front)
+  AxleCorneringStiffness(const VehicleParams& p, bool front)
       : proportional_(p.stiffness_source == StiffnessSource::kLoadProportional),
         per_load_(T(front ? p.front_stiffness_per_load : p.rear_stiffness_per_load)),
-        inv_q_(T(1.0 / (p.tires_per_axle * 1000.0 * p.tire_lateral.a4))),
-        scale_(
+        n_(T(p.tires_per_axle)),
+        q_load_(n_ * T(1000.0 * p.tire_lateral.a4)),
+        a3_(T(p.tire_lateral.a3)),
+        inv_q_load_(T(1.0 / (p.tires_per_axle * 1000.0 * p.tire_lateral.a4))),
+        slope_scale_(
             T(2.0 * p.tire_lateral.a3 * 180.0 / std::numbers::pi / (1000.0 * p.tire_lateral.a4))) {}
 
   T operator()(const T& fz_axle) const {
+    if (proportional_) return per_load_ * fz_axle;
+    const T q = fz_axle / q_load_;
+    const T bcd_per_deg = a3_ * T(2) * q / (T(1) + q * q);
+    return n_ * bcd_per_deg * T(180.0 / std::numbers::pi);
+  }
+
+  T loadSlope(const T& fz_axle) const {
     if (proportional_) return per_load_;
-    const T q = fz_axle * inv_q_;
+    const T q = fz_axle * inv_q_load_;
     const T q2 = q * q;
-    return scale_ * (T(1) - q2) / ((T(1) + q2) * (T(1) + q2));
+    return slope_scale_ * (T(1) - q2) / ((T(1) + q2) * (T(1) + q2));
   }
 
  private:
   bool proportional_;
-  T per_load_;  // N/rad per N
-  T inv_q_;     // 1/N
-  T scale_;     // N/rad per N
+  T per_load_;     // N/rad per N
+  T n_;            // tires on the axle
+  T q_load_;       // N: the axle load at which the stiffness peaks (q = 1)
+  T a3_;           // N per degree
+  T inv_q_load_;   // 1/N
+  T slope_scale_;  // N/rad per N
 };
 
 }  // namespace vse::model
