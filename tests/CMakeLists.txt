@@ -89,17 +89,20 @@ foreach(bad IN ITEMS 0.1 -1,0.1 0.1,x 0.1,0.1,0.1 nan,0.1)
   set_tests_properties(cli_bad_input_noise_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
 add_test(NAME cli_input_noise_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate>
-    -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
+    "-DARGS=--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
+    "-DSUMMARY=input noise @NOISE@)"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_input_noise_matters.cmake)
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_malformed_line_names_the_line
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate> -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/malformed.csv
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
+    "-DARGS=--input ${CMAKE_CURRENT_SOURCE_DIR}/data/malformed.csv"
     -DEXPECT=malformed.csv:4: -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 add_test(NAME cli_bad_vehicle_names_the_line
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate> -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
-    -DARGS=--vehicle\ ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_vehicle.txt
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
+    "-DARGS=--vehicle ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_vehicle.txt --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
     -DEXPECT=bad_vehicle.txt:3:\ unknown\ key\ 'wheelbase' -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 add_test(NAME cli_user_vehicle_file COMMAND ${estimate} --quiet --vehicle ${CMAKE_CURRENT_SOURCE_DIR}/data/sedan_vehicle.txt
   --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv --output ${CMAKE_CURRENT_BINARY_DIR}/sedan_out.csv)
@@ -147,10 +150,24 @@ add_test(NAME firmware_cli_help COMMAND ${firmware} --help)
 set_tests_properties(firmware_cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: vse-firmware")
 add_test(NAME firmware_cli_unknown_option COMMAND ${firmware} --frobnicate)
 set_tests_properties(firmware_cli_unknown_option PROPERTIES WILL_FAIL TRUE)
-add_test(NAME firmware_cli_bad_technique COMMAND ${firmware} --technique KALMAN --replay x.log)
-set_tests_properties(firmware_cli_bad_technique PROPERTIES WILL_FAIL TRUE)
-add_test(NAME firmware_cli_bad_adapt_noise COMMAND ${firmware} --adapt-noise all --replay x.log)
-set_tests_properties(firmware_cli_bad_adapt_noise PROPERTIES WILL_FAIL TRUE)
+# A bad value fails with its own message, on a log that would otherwise replay.
+function(firmware_rejects name args expect)
+  add_test(NAME firmware_cli_${name}
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+      "-DARGS=${args} --replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump" "-DEXPECT=${expect}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
+endfunction()
+firmware_rejects(bad_technique "--technique KALMAN" "unknown technique 'KALMAN'")
+firmware_rejects(bad_adapt_noise "--adapt-noise all" "--adapt-noise must be")
+foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
+  firmware_rejects(bad_input_noise_${bad} "--input-noise ${bad}" "--input-noise must be")
+endforeach()
+add_test(NAME firmware_input_noise_reaches_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
+    -DSUMMARY=input_noise=@NOISE@
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_input_noise_matters.cmake)
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
 # No CAN in this kernel (or no such interface): a clear message and a failing exit code.

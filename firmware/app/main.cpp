@@ -3,16 +3,19 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "vse/app/firmware_loop.hpp"
 #include "vse/estimator/config.hpp"
+#include "vse/estimator/input_noise_text.hpp"
 #include "vse/estimator/techniques.hpp"
 #include "vse/hal/posix_clock.hpp"
 #include "vse/hal/replay_bus.hpp"
@@ -28,7 +31,7 @@ Runs the estimator on a CAN bus: reads the steering angle, yaw rate, acceleratio
 (by default VSE_STEERING, VSE_IMU and VSE_SPEED of firmware/protocol/vse.dbc; with --profile, a
 car's own frames), sends VSE_VELOCITY, VSE_YAW_FORCE, VSE_SIGMA, VSE_STATUS, VSE_DIAG and
 VSE_OFFSETS (README has the frame table). Ends cleanly on SIGINT/SIGTERM (or at the end of a
-replayed log) and prints its counters and fusion statistics to standard error.
+replayed log) and prints its counters, fusion statistics and configuration to standard error.
 
 Options:
   --interface IF       SocketCAN interface (default: vcan0)
@@ -42,6 +45,9 @@ Options:
   --technique NAME     EKF, CM-RAEKF, MLP-RAEKF, UKF, CM-RAUKF or MLP-RAUKF (default: MLP-RAEKF)
   --adapt-noise both|q|r  what the CM and MLP techniques adapt (default: q, Q with R held at
                        its data-sheet R0; both: Q and R, the paper's form; r: R with Q held)
+  --input-noise SD_DELTA,SD_AX  one-sigma noise of the steering angle (rad, road wheel) and
+                       ax (m/s^2) sensors, counted as process noise (default: 0.0001,0.1;
+                       0,0 takes the inputs as exact)
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
                        vehicle's parameters (docs/vehicle-profile.md; default: vse's own
                        protocol on the paper's car, firmware/profiles/vse.profile)
@@ -66,7 +72,8 @@ struct Options {
   double period_ms = 10.0;
   vse::app::StepTrigger trigger = vse::app::StepTrigger::kPeriodic;
   vse::estimator::Technique technique{};
-  std::string adapt_noise;  // empty: the default tunables'
+  std::string adapt_noise;                           // empty: the default tunables'
+  std::optional<std::array<double, 2>> input_noise;  // empty: the default tunables'
   std::string vehicle;
   std::string profile;
   bool all_ids = false;
@@ -111,7 +118,8 @@ int parseArgs(int argc, char** argv, Options& o) {
       }
     } else if (a == "--interface" || a == "--replay" || a == "--replay-interface" ||
                a == "--output" || a == "--period" || a == "--step-on" || a == "--technique" ||
-               a == "--adapt-noise" || a == "--vehicle" || a == "--profile") {
+               a == "--adapt-noise" || a == "--input-noise" || a == "--vehicle" ||
+               a == "--profile") {
       if (!has_value) return fail(a + " needs a value (see --help)");
       const std::string v = next();
       if (a == "--interface") {
@@ -146,6 +154,12 @@ int parseArgs(int argc, char** argv, Options& o) {
           return fail("--adapt-noise must be both, q or r, not '" + v + "'");
         }
         o.adapt_noise = v;
+      } else if (a == "--input-noise") {
+        std::array<double, 2> sd{};
+        if (!vse::estimator::parseInputNoise(v, sd)) {
+          return fail("--input-noise must be SD_DELTA,SD_AX, two numbers >= 0, not '" + v + "'");
+        }
+        o.input_noise = sd;
       } else if (a == "--technique") {
         if (!parseTechnique(v, o.technique)) {
           return fail("unknown technique '" + v +
@@ -227,7 +241,13 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     static vse::app::FirmwareLoop<Bus, Clock, Filter> loop(bus, clock, loop_config, filter_config,
                                                            o.technique, protocol);
     loop.run([] { return g_stop != 0; });
-    if (!o.quiet) printCounters(loop, bus.status());
+    if (o.quiet) return;
+    printCounters(loop, bus.status());
+    const std::string_view technique = o.technique.name();
+    std::fprintf(stderr, "technique=%.*s adapt_noise=%s input_noise=%s\n",
+                 static_cast<int>(technique.size()), technique.data(),
+                 vse::estimator::adaptedNoise(filter_config),
+                 vse::estimator::formatInputNoise(filter_config.input_noise).c_str());
   });
 }
 
@@ -239,6 +259,7 @@ int main(int argc, char** argv) {
 
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
   if (!o.adapt_noise.empty()) vse::estimator::setAdaptedNoise(o.adapt_noise, filter_config);
+  if (o.input_noise) filter_config.input_noise = *o.input_noise;
   vse::app::LoopConfig loop_config;
   vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   // Lives for the whole run: the protocol points into it.

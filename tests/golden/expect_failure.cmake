@@ -1,8 +1,9 @@
-# Runs vse-estimate expecting a non-zero exit and an error message containing EXPECT.
-separate_arguments(extra UNIX_COMMAND "${ARGS}")
+# Runs PROGRAM with ARGS (and --output /dev/null) expecting a non-zero exit and an error message
+# containing EXPECT.
+separate_arguments(args UNIX_COMMAND "${ARGS}")
 # EMULATOR: how a cross build runs the program (qemu-user), empty on the host.
 separate_arguments(emulator UNIX_COMMAND "${EMULATOR}")
-execute_process(COMMAND ${emulator} ${ESTIMATE} ${extra} --input ${INPUT} --output /dev/null
+execute_process(COMMAND ${emulator} ${PROGRAM} ${args} --output /dev/null
   RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(rc EQUAL 0)
   message(FATAL_ERROR "expected failure, got exit 0")

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "input_noise_option.hpp"
 #include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "sensor_log.hpp"
 #include "vehicle_loader.hpp"
 #include "vse/estimator/config.hpp"
+#include "vse/estimator/input_noise_text.hpp"
 
 namespace {
 
@@ -122,7 +122,7 @@ int parseArgs(int argc, char** argv, Options& o) {
         o.adapted_noise = v;
       } else if (a == "--input-noise") {
         std::array<double, 2> sd{};
-        if (!vse::tools::parseInputNoise(v, sd))
+        if (!vse::estimator::parseInputNoise(v, sd))
           return fail("--input-noise must be SD_DELTA,SD_AX, two numbers >= 0, not '" + v + "'");
         o.input_noise = sd;
       } else if (a == "--scalar") {
@@ -190,7 +190,7 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
                "vse-estimate: %s (%s, preset %s, adapts %s, input noise %s), %zu rows, dt %.4f s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
                o.paper_preset ? "paper" : "default", o.adapted_noise.c_str(),
-               vse::tools::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
+               vse::estimator::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);

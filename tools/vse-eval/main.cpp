@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "input_noise_option.hpp"
 #include "maneuver.hpp"
 #include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "simulator.hpp"
+#include "vse/estimator/input_noise_text.hpp"
 
 namespace {
 
@@ -313,7 +313,7 @@ int main(int argc, char** argv) {
                i + 1 < argc) {
       const std::string v = argv[++i];
       if (a == "--input-noise") {
-        if (!tools::parseInputNoise(v, input_noise)) {
+        if (!estimator::parseInputNoise(v, input_noise)) {
           std::fprintf(stderr,
                        "vse-eval: --input-noise must be SD_DELTA,SD_AX, two numbers >= 0\n");
           return 2;
@@ -398,7 +398,7 @@ int main(int argc, char** argv) {
      << (adapted_noise == default_noise ? "" : " --adapt-noise " + adapted_noise)
      << (input_noise == default_input_noise
              ? ""
-             : " --input-noise " + tools::formatInputNoise(input_noise))
+             : " --input-noise " + estimator::formatInputNoise(input_noise))
      << "); do not edit by hand. What the tables show: "
         "[results-commentary.md](results-commentary.md). "
         "Definitions: `tools/common/maneuver.hpp` (manoeuvres), "
@@ -413,7 +413,7 @@ int main(int argc, char** argv) {
          : adapted_noise == "q"  ? "Q, with R held at the data-sheet R0 (the default)"
                                  : "R, with Q held at Q0")
      << "; every technique counts the input sensors' noise (steering, ax) at one sigma "
-     << tools::formatInputNoise(input_noise) << " (rad, m/s^2; 0 = taken as exact)"
+     << estimator::formatInputNoise(input_noise) << " (rad, m/s^2; 0 = taken as exact)"
      << ". Seeds 1.." << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "

@@ -1,6 +1,7 @@
-// The command-line form of FilterConfig::input_noise shared by vse-estimate and vse-eval:
-// "SD_DELTA,SD_AX", the one-sigma noise of the road-wheel angle (rad) and of ax (m/s^2), each
-// finite and at least zero (zero: that input is taken as exact).
+// The text form of FilterConfig::input_noise, for the command lines of vse-estimate, vse-eval and
+// vse-firmware: "SD_DELTA,SD_AX", the one-sigma noise of the road-wheel angle (rad) and of ax
+// (m/s^2), each finite and at least zero (zero: that input is taken as exact). Host-side: the
+// estimator core does not include it.
 #pragma once
 
 #include <array>
@@ -10,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-namespace vse::tools {
+namespace vse::estimator {
 
 // False, and `out` unchanged, unless `text` is two such numbers separated by one comma.
 inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
@@ -36,4 +37,4 @@ inline std::string formatInputNoise(const std::array<double, 2>& sd) {
   return buf;
 }
 
-}  // namespace vse::tools
+}  // namespace vse::estimator
