@@ -1,10 +1,9 @@
 // Point 3: covariance matching and the maximum-likelihood window recover a known constant Q and R
 // on a synthetic linear system, and track a step change in R.
 //
-// The system is test::LinearModel (every state reaches a measurement within two steps, so Q and R
-// are identifiable from the innovations). Truth: Q = diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4),
-// R = diag(1e-2, 2e-2, 5e-3). The filters start from Q0 = 4 Q and R0 = R / 4 (both wrong by 4x,
-// in opposite directions).
+// The system is test::LinearModel (every state reaches a measurement within two steps). Truth: Q =
+// diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4), R = diag(1e-2, 2e-2, 5e-3). The filters start from Q0 = 4 Q
+// and R0 = R / 4 (both wrong by 4x, in opposite directions).
 #include <gtest/gtest.h>
 
 #include "test_support.hpp"
@@ -105,9 +104,12 @@ TEST(NoiseAdaptation, RecoversRWhenQIsKnown) {
 //   MLP-EKF (N = 200)   0.86 1.33 1.05 | 2934 0.51 (Q kept diagonal)
 //   MLP-UKF (EM)        1.29 1.23 1.01 | 4.0  4.0 (not moved)
 // The directly measured states (0-2) are within 20 % for CM and within 40 % for MLP; the two
-// random-walk states, which reach the measurements only through A, are not recovered by any:
-// lag-0 innovation matching (Sage-Husa, the windowed MLP) is biased for them. A shortfall,
-// reported in the issue note, not hidden by a wider tolerance on the states that do converge.
+// random-walk states, which reach the measurements only through A, are not recovered by any.
+// tools/analysis/noise_identifiability.py shows why: no lag-0 statistic sees Q(4,4) at all (it
+// shares one innovation variance with Q(2,2)) and Q(3,3) barely (sensitivity 1.6e-4), and even
+// with every lag the Cramer-Rao bound at 30,000 steps is 30 % and 21 % (docs/estimator.md).
+// A shortfall, reported in the issue note, not hidden by a wider tolerance on the states that
+// do converge.
 void expectMeasuredStatesQ(const Averages& a, double tolerance, const char* name) {
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(a.q(i) / kTrueQ[i], 1.0, tolerance) << name << " Q(" << i << "," << i << ")";

@@ -33,9 +33,10 @@
 // Identifiability: these estimators use the lag-0 innovation statistics only (S has M(M+1)/2 = 6
 // distinct entries here), while Q and R have N + M = 8 diagonal unknowns. Adapting both at once
 // therefore matches S (the NIS comes out right) but cannot tell process from measurement noise:
-// Q and R drift along a family of pairs that give the same S. With one of them known
-// (FilterConfig::adapt_process_noise / adapt_measurement_noise) the other is recovered
-// (tests/noise_adaptation_test.cpp).
+// Q and R drift along a family of pairs that give the same S. Which one adapts is
+// FilterConfig::adapt_process_noise / adapt_measurement_noise. With Q known R is recovered; with
+// R known Q only in the directions the lag-0 statistics see, which leaves out unmeasured random
+// walks (tests/noise_adaptation_test.cpp, docs/estimator.md "Identifiability").
 #pragma once
 
 #include <Eigen/Core>

@@ -1,0 +1,98 @@
+#!/usr/bin/python3
+"""How much the innovations can tell about Q, on the synthetic system of
+tests/noise_adaptation_test.cpp (test::LinearModel in tests/test_support.hpp; the matrices
+below mirror it).
+
+Two figures, both with R known (the case the test asks of Q):
+
+1. Lag-0 sensitivity. CM (eq 53-57) and MLP (eq 62-67) stop moving when the actual innovation
+   covariance C equals the filter's S. At the true Q the filter is optimal, so C does not change
+   to first order when the filter's Q moves, and d(C - S)/dQ = -dS/dQ. Its singular values (S
+   normalised by its diagonal, Q by its own value) say which directions of the diagonal Q any
+   lag-0 matching method can see; a zero one is a direction none can.
+
+2. Whittle Cramer-Rao bound. The relative standard deviation of any unbiased estimate of each
+   Q diagonal from N steps, using all the information in the measurements (every lag), not only
+   the lag-0 statistics: the best any method could do.
+
+Usage: /usr/bin/python3 tools/analysis/noise_identifiability.py [--steps N]
+"""
+import argparse
+
+import numpy as np
+
+A = np.array([[0.99, 0.05, 0.0, 0.01, 0.0],
+              [-0.05, 0.98, 0.0, 0.0, 0.0],
+              [0.0, 0.0, 0.95, 0.0, 0.02],
+              [0.0, 0.0, 0.0, 1.0, 0.0],
+              [0.0, 0.0, 0.0, 0.0, 1.0]])
+H = np.hstack([np.eye(3), np.zeros((3, 2))])
+Q_TRUE = np.array([1e-3, 1e-3, 1e-3, 1e-4, 1e-4])
+R = np.diag([1e-2, 2e-2, 5e-3])
+
+
+def steady_prior_covariance(q, iterations=20000):
+    """Predicted covariance of the steady-state Kalman filter with Q = diag(q)."""
+    P = np.eye(5)
+    for _ in range(iterations):
+        S = H @ P @ H.T + R
+        K = P @ H.T @ np.linalg.inv(S)
+        P_next = A @ (P - K @ S @ K.T) @ A.T + np.diag(q)
+        if np.allclose(P_next, P, rtol=1e-14, atol=0.0):
+            return P_next
+        P = P_next
+    return P
+
+
+def innovation_covariance(q):
+    return H @ steady_prior_covariance(q) @ H.T + R
+
+
+def normalised_innovation_covariance(q, reference=innovation_covariance(Q_TRUE)):
+    S = innovation_covariance(q)
+    d = np.sqrt(np.diag(reference))
+    return (S / np.outer(d, d))[np.triu_indices(3)]
+
+
+
+def lag0_sensitivity(h=1e-4):
+    J = np.zeros((6, 5))
+    for i in range(5):
+        up, down = Q_TRUE.copy(), Q_TRUE.copy()
+        up[i] *= 1 + h
+        down[i] *= 1 - h
+        J[:, i] = (normalised_innovation_covariance(up) -
+                   normalised_innovation_covariance(down)) / (2 * h)
+    return J
+
+
+def whittle_relative_sd(steps, points=4000):
+    """sqrt(diag(I^-1)) / q for the Q diagonals, I the Whittle Fisher information of N steps."""
+    information = np.zeros((5, 5))
+    for w in (np.arange(points) + 0.5) / points * np.pi:
+        HG = H @ np.linalg.inv(np.exp(1j * w) * np.eye(5) - A)
+        Phi = HG @ np.diag(Q_TRUE) @ HG.conj().T + R  # output spectral density
+        Phi_inv = np.linalg.inv(Phi)
+        dPhi = [Phi_inv @ np.outer(HG[:, i], HG[:, i].conj()) for i in range(5)]
+        for a in range(5):
+            for b in range(5):
+                information[a, b] += np.real(np.trace(dPhi[a] @ dPhi[b]))
+    information *= steps / (2 * points)  # (1 / 4 pi) * 2 * integral over (0, pi)
+    return np.sqrt(np.diag(np.linalg.inv(information))) / Q_TRUE
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--steps", type=int, default=30000)
+    args = parser.parse_args()
+    _, sv, vt = np.linalg.svd(lag0_sensitivity())
+    print("lag-0 sensitivity dS/dlnQ, singular values:", " ".join(f"{s:.2e}" for s in sv))
+    for k in (3, 4):
+        print(f"  direction {k + 1} (Q00..Q44):", " ".join(f"{v:+.3f}" for v in vt[k]))
+    sd = whittle_relative_sd(args.steps)
+    print(f"Cramer-Rao bound, {args.steps} steps, sd(Q_ii)/Q_ii:",
+          " ".join(f"{s:.3f}" for s in sd))
+
+
+if __name__ == "__main__":
+    main()
