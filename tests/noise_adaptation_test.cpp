@@ -6,6 +6,8 @@
 // and R0 = R / 4 (both wrong by 4x, in opposite directions).
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "test_support.hpp"
 #include "vse/estimator/ekf.hpp"
 #include "vse/estimator/noise_adaptation.hpp"
@@ -122,6 +124,73 @@ TEST(NoiseAdaptation, RecoversQOfMeasuredStatesWhenRIsKnown) {
   expectMeasuredStatesQ(run<CmUkf>(Adapt::kQ, 30000, 10000), 0.2, "CM-UKF, Q adapted");
   expectMeasuredStatesQ(run<MlpEkf>(Adapt::kQ, 30000, 10000), 0.4, "MLP-EKF, Q adapted");
   expectMeasuredStatesQ(run<MlpUkf>(Adapt::kQ, 30000, 10000), 0.4, "MLP-UKF (EM), Q adapted");
+}
+
+// Where the measurements do carry every Q diagonal, MLP recovers them all. The "coupled" system
+// of tools/analysis/noise_identifiability.py: test::LinearModel with the random walks driving all
+// three measured states and those coupled (lag-0 singular values 0.17 0.11 0.066 0.054 0.038, no
+// zero), Q = 1e-3 I, R known. Recovering a constant Q is a long-memory problem, so the window is
+// 5,000 innovations (the product's 50 is for tracking). Measured, 300,000 steps, mean of the last
+// 150,000, Q/Q_true, MLP-EKF: 1.00-1.09 0.96-1.13 0.95-1.04 0.97-1.09 0.97-1.11 over seeds 7-11
+// (seeds 3-6, 400,000 steps: at most 1.18). The others do not (printed; the EM form's zero rows
+// asserted):
+//   CM (eq 55, the full Sage-Husa Q), here 1.55 2.01 2.43 0.51 0.094, and biased the same way
+//     for seeds 3-5 and with b = 0.9997 (1.30-1.75 on states 0-2, 0.27-0.46 on 3-4): its update
+//     K (e e' - S) K' moves Q only within the span the gain reaches, and it settles on a Q with
+//     off-diagonal terms that gives the same S, not on the diagonal truth;
+//   MLP-UKF (EM): Gq = Q P-^-1 K has zero rows for the random walks, so their Q never moves.
+LinearModel<double> coupledModel() {
+  LinearModel<double> model;
+  const double couplings[][3] = {{0, 2, 0.184},  {0, 3, -0.297}, {0, 4, 0.155},  {1, 2, 0.047},
+                                 {1, 3, -0.299}, {1, 4, 0.209},  {2, 0, -0.242}, {2, 1, -0.087},
+                                 {2, 3, 0.212},  {2, 4, 0.121}};
+  for (const auto& a : couplings) model.A(static_cast<int>(a[0]), static_cast<int>(a[1])) = a[2];
+  return model;
+}
+
+template <typename Filter>
+Vec5 meanQOnTheCoupledSystem(int steps, int average_over) {
+  const LinearModel<double> model = coupledModel();
+  const Vec5 q_true = Vec5::Constant(1e-3);
+  estimator::FilterConfig c = test::linearConfig();
+  c.adapt_measurement_noise = false;
+  for (int i = 0; i < 5; ++i) c.q0[i] = 4.0 * q_true(i);
+  auto filter = std::make_unique<Filter>(model, c);  // the 5,000-innovation window: 160 kB
+  tools::GaussianNoise noise(7);
+  const Mat5 Q = q_true.asDiagonal();
+  const Mat3 R = Vec3(kTrueR).asDiagonal();
+  Vec5 x = Vec5::Zero(), mean = Vec5::Zero();
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Vector2d u(std::sin(0.05 * k), std::cos(0.03 * k));
+    x = model.A * x + model.B * u + test::sample<5>(noise, Q);
+    const Vec3 y = model.C * x + test::sample<3>(noise, R);
+    filter->step(u, estimator::MeasurementSample<double>::all(y));
+    if (k >= steps - average_over) mean += filter->processNoise().diagonal() / average_over;
+  }
+  return mean.cwiseQuotient(q_true);
+}
+
+template <typename T, int N, int M>
+using Mlp5000 = estimator::MaximumLikelihoodWindow<T, N, M, 5000>;
+
+TEST(NoiseAdaptation, MlpRecoversEveryQDiagonalWhereTheInnovationsCarryThem) {
+  const Vec5 mlp =
+      meanQOnTheCoupledSystem<estimator::Ekf<double, LinearModel, Mlp5000>>(300000, 150000);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(mlp(i), 1.0, 0.2) << "MLP-EKF Q(" << i << "," << i << ")";
+  const Vec5 cm = meanQOnTheCoupledSystem<CmEkf>(300000, 150000);
+  // Structural, so a shorter run shows it (the window fills at step 5,000).
+  const Vec5 em =
+      meanQOnTheCoupledSystem<estimator::Ukf<double, LinearModel, Mlp5000>>(20000, 10000);
+  EXPECT_NEAR(em(3), 4.0, 1e-9) << "the EM form's random-walk Q stays at Q0";
+  EXPECT_NEAR(em(4), 4.0, 1e-9);
+  EXPECT_GT((em.head<3>() - Vec3::Constant(4.0)).cwiseAbs().minCoeff(), 0.1) << "the others move";
+  const auto print = [](const char* name, const Vec5& q) {
+    std::printf("coupled system, %s: Q/Q_true %.3f %.3f %.3f %.3f %.3f\n", name, q(0), q(1), q(2),
+                q(3), q(4));
+  };
+  print("MLP-EKF", mlp);
+  print("CM-EKF", cm);
+  print("MLP-UKF (EM), 20,000 steps", em);
 }
 
 // Adapting both (techniques I-IV as the paper runs them): the innovation covariance is matched,

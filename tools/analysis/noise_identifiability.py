@@ -15,20 +15,35 @@ Two figures, both with R known (the case the test asks of Q):
    Q diagonal from N steps, using all the information in the measurements (every lag), not only
    the lag-0 statistics: the best any method could do.
 
-Usage: /usr/bin/python3 tools/analysis/noise_identifiability.py [--steps N]
+Systems: "test" is test::LinearModel with Q = diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4), the one of
+the tests that recover R and the measured states' Q; "coupled" is the same model with the random
+walks driving all three measured states and the measured states coupled, Q = 1e-3 I, the one on
+which tests/noise_adaptation_test.cpp checks that MLP recovers every Q diagonal (its couplings
+had the largest smallest singular value of 300 random draws).
+
+Usage: /usr/bin/python3 tools/analysis/noise_identifiability.py [--system test|coupled] [--steps N]
 """
 import argparse
 
 import numpy as np
 
-A = np.array([[0.99, 0.05, 0.0, 0.01, 0.0],
-              [-0.05, 0.98, 0.0, 0.0, 0.0],
-              [0.0, 0.0, 0.95, 0.0, 0.02],
-              [0.0, 0.0, 0.0, 1.0, 0.0],
-              [0.0, 0.0, 0.0, 0.0, 1.0]])
+SYSTEMS = {
+    "test": (np.array([[0.99, 0.05, 0.0, 0.01, 0.0],
+                       [-0.05, 0.98, 0.0, 0.0, 0.0],
+                       [0.0, 0.0, 0.95, 0.0, 0.02],
+                       [0.0, 0.0, 0.0, 1.0, 0.0],
+                       [0.0, 0.0, 0.0, 0.0, 1.0]]),
+             np.array([1e-3, 1e-3, 1e-3, 1e-4, 1e-4])),
+    "coupled": (np.array([[0.99, 0.05, 0.184, -0.297, 0.155],
+                          [-0.05, 0.98, 0.047, -0.299, 0.209],
+                          [-0.242, -0.087, 0.95, 0.212, 0.121],
+                          [0.0, 0.0, 0.0, 1.0, 0.0],
+                          [0.0, 0.0, 0.0, 0.0, 1.0]]),
+                np.full(5, 1e-3)),
+}
 H = np.hstack([np.eye(3), np.zeros((3, 2))])
-Q_TRUE = np.array([1e-3, 1e-3, 1e-3, 1e-4, 1e-4])
 R = np.diag([1e-2, 2e-2, 5e-3])
+A, Q_TRUE = SYSTEMS["test"]
 
 
 def steady_prior_covariance(q, iterations=20000):
@@ -48,9 +63,9 @@ def innovation_covariance(q):
     return H @ steady_prior_covariance(q) @ H.T + R
 
 
-def normalised_innovation_covariance(q, reference=innovation_covariance(Q_TRUE)):
+def normalised_innovation_covariance(q):
     S = innovation_covariance(q)
-    d = np.sqrt(np.diag(reference))
+    d = np.sqrt(np.diag(innovation_covariance(Q_TRUE)))
     return (S / np.outer(d, d))[np.triu_indices(3)]
 
 
@@ -83,8 +98,11 @@ def whittle_relative_sd(steps, points=4000):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--system", choices=sorted(SYSTEMS), default="test")
     parser.add_argument("--steps", type=int, default=30000)
     args = parser.parse_args()
+    global A, Q_TRUE
+    A, Q_TRUE = SYSTEMS[args.system]
     _, sv, vt = np.linalg.svd(lag0_sensitivity())
     print("lag-0 sensitivity dS/dlnQ, singular values:", " ".join(f"{s:.2e}" for s in sv))
     for k in (3, 4):
