@@ -157,7 +157,8 @@ int parseArgs(int argc, char** argv, Options& o) {
       } else if (a == "--input-noise") {
         std::array<double, 2> sd{};
         if (!vse::estimator::parseInputNoise(v, sd)) {
-          return fail("--input-noise must be SD_DELTA,SD_AX, two numbers >= 0, not '" + v + "'");
+          return fail(std::string("--input-noise must be ") + vse::estimator::kInputNoiseForm +
+                      ", not '" + v + "'");
         }
         o.input_noise = sd;
       } else if (a == "--technique") {
@@ -246,7 +247,9 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     const std::string_view technique = o.technique.name();
     std::fprintf(stderr, "technique=%.*s adapt_noise=%s input_noise=%s\n",
                  static_cast<int>(technique.size()), technique.data(),
-                 vse::estimator::adaptedNoise(filter_config),
+                 o.technique.adapt == vse::estimator::AdaptKind::kNone
+                     ? "none"
+                     : vse::estimator::adaptedNoise(filter_config),
                  vse::estimator::formatInputNoise(filter_config.input_noise).c_str());
   });
 }

@@ -123,7 +123,8 @@ int parseArgs(int argc, char** argv, Options& o) {
       } else if (a == "--input-noise") {
         std::array<double, 2> sd{};
         if (!vse::estimator::parseInputNoise(v, sd))
-          return fail("--input-noise must be SD_DELTA,SD_AX, two numbers >= 0, not '" + v + "'");
+          return fail(std::string("--input-noise must be ") + vse::estimator::kInputNoiseForm +
+                      ", not '" + v + "'");
         o.input_noise = sd;
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");

@@ -314,8 +314,8 @@ int main(int argc, char** argv) {
       const std::string v = argv[++i];
       if (a == "--input-noise") {
         if (!estimator::parseInputNoise(v, input_noise)) {
-          std::fprintf(stderr,
-                       "vse-eval: --input-noise must be SD_DELTA,SD_AX, two numbers >= 0\n");
+          std::fprintf(stderr, "vse-eval: --input-noise must be %s, not '%s'\n",
+                       estimator::kInputNoiseForm, v.c_str());
           return 2;
         }
       } else if (a == "--adapt-noise") {

@@ -13,6 +13,9 @@
 
 namespace vse::estimator {
 
+// What parseInputNoise accepts, for the tools' error messages.
+inline constexpr const char* kInputNoiseForm = "SD_DELTA,SD_AX, two numbers >= 0";
+
 // False, and `out` unchanged, unless `text` is two such numbers separated by one comma.
 inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
   const std::size_t comma = text.find(',');
@@ -30,7 +33,7 @@ inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
   return true;
 }
 
-// The same numbers as text, shortest round-trip form ("0.0001,0.1").
+// The same numbers as text, printf %g (six significant digits: "0.0001,0.1").
 inline std::string formatInputNoise(const std::array<double, 2>& sd) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%g,%g", sd[0], sd[1]);
