@@ -398,7 +398,7 @@ int main(int argc, char** argv) {
      << (adapted_noise == default_noise ? "" : " --adapt-noise " + adapted_noise)
      << (input_noise == default_input_noise
              ? ""
-             : " --input-noise " + estimator::formatInputNoise(input_noise))
+             : " --input-noise " + std::string(estimator::formatInputNoise(input_noise).c_str()))
      << "); do not edit by hand. What the tables show: "
         "[results-commentary.md](results-commentary.md). "
         "Definitions: `tools/common/maneuver.hpp` (manoeuvres), "
@@ -413,7 +413,7 @@ int main(int argc, char** argv) {
          : adapted_noise == "q"  ? "Q, with R held at the data-sheet R0 (the default)"
                                  : "R, with Q held at Q0")
      << "; every technique counts the input sensors' noise (steering, ax) at one sigma "
-     << estimator::formatInputNoise(input_noise) << " (rad, m/s^2; 0 = taken as exact)"
+     << estimator::formatInputNoise(input_noise).c_str() << " (rad, m/s^2; 0 = taken as exact)"
      << ". Seeds 1.." << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "

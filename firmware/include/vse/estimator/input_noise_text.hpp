@@ -8,7 +8,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <string_view>
 
 namespace vse::estimator {
@@ -33,11 +32,17 @@ inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
   return true;
 }
 
-// The same numbers as text, printf %g (six significant digits: "0.0001,0.1").
-inline std::string formatInputNoise(const std::array<double, 2>& sd) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g,%g", sd[0], sd[1]);
-  return buf;
+// The same numbers as text, printf %g (six significant digits: "0.0001,0.1"), in a fixed
+// buffer: nothing here allocates.
+struct InputNoiseText {
+  char text[48];
+  const char* c_str() const { return text; }
+};
+
+inline InputNoiseText formatInputNoise(const std::array<double, 2>& sd) {
+  InputNoiseText t{};
+  std::snprintf(t.text, sizeof t.text, "%g,%g", sd[0], sd[1]);
+  return t;
 }
 
 }  // namespace vse::estimator
