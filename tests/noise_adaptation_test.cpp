@@ -6,6 +6,7 @@
 // and R0 = R / 4 (both wrong by 4x, in opposite directions).
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <memory>
 
 #include "test_support.hpp"
@@ -30,27 +31,22 @@ struct Averages {
   Vec3 r = Vec3::Zero();
 };
 
-// Runs `steps` steps; R's first diagonal is multiplied by r_step_factor from r_step_at on.
-// Returns the adapted diagonals averaged over the last `average_over` steps (the estimates
-// fluctuate step to step; the average is what "recovered" means here).
 enum class Adapt { kQ, kR, kBoth };
 
+// Drives `filter` with `steps` steps of `model` under Q = diag(q_true), R = diag(kTrueR), noise
+// from `seed`; R's first diagonal is multiplied by r_step_factor from r_step_at on. Returns the
+// adapted diagonals averaged over the last `average_over` steps (the estimates fluctuate step to
+// step; the average is what "recovered" means here).
 template <typename Filter>
-Averages run(Adapt which, int steps, int average_over, double r_step_factor = 1.0,
-             int r_step_at = -1, double* mean_nis = nullptr) {
-  const LinearModel<double> model;
-  estimator::FilterConfig c = test::linearConfig();
-  c.adapt_process_noise = which != Adapt::kR;
-  c.adapt_measurement_noise = which != Adapt::kQ;
-  for (int i = 0; i < 5; ++i) c.q0[i] = (which == Adapt::kR ? 1.0 : 4.0) * kTrueQ[i];
-  for (int i = 0; i < 3; ++i) c.r0[i] = (which == Adapt::kQ ? 1.0 : 0.25) * kTrueR[i];
-  Filter filter(model, c);
-  tools::GaussianNoise noise(3);
+Averages simulate(Filter& filter, const LinearModel<double>& model, const Vec5& q_true,
+                  std::uint64_t seed, int steps, int average_over, double r_step_factor = 1.0,
+                  int r_step_at = -1, double* mean_nis = nullptr) {
+  tools::GaussianNoise noise(seed);
+  const Mat5 Q = q_true.asDiagonal();
   double nis_sum = 0.0;
   Vec5 x = Vec5::Zero();
   Averages avg;
   for (int k = 0; k < steps; ++k) {
-    Mat5 Q = Vec5(kTrueQ).asDiagonal();
     Mat3 R = Vec3(kTrueR).asDiagonal();
     if (r_step_at >= 0 && k >= r_step_at) R(0, 0) *= r_step_factor;
     const Eigen::Vector2d u(std::sin(0.05 * k), std::cos(0.03 * k));
@@ -65,6 +61,21 @@ Averages run(Adapt which, int steps, int average_over, double r_step_factor = 1.
   }
   if (mean_nis != nullptr) *mean_nis = nis_sum / average_over;
   return avg;
+}
+
+// test::LinearModel with Q = diag(kTrueQ); what adapts starts 4x off (Q0 = 4 Q, R0 = R / 4).
+template <typename Filter>
+Averages run(Adapt which, int steps, int average_over, double r_step_factor = 1.0,
+             int r_step_at = -1, double* mean_nis = nullptr) {
+  const LinearModel<double> model;
+  estimator::FilterConfig c = test::linearConfig();
+  c.adapt_process_noise = which != Adapt::kR;
+  c.adapt_measurement_noise = which != Adapt::kQ;
+  for (int i = 0; i < 5; ++i) c.q0[i] = (which == Adapt::kR ? 1.0 : 4.0) * kTrueQ[i];
+  for (int i = 0; i < 3; ++i) c.r0[i] = (which == Adapt::kQ ? 1.0 : 0.25) * kTrueR[i];
+  Filter filter(model, c);
+  return simulate(filter, model, Vec5(kTrueQ), 3, steps, average_over, r_step_factor, r_step_at,
+                  mean_nis);
 }
 
 void expectWithin(const Averages& a, Adapt which, double tolerance, const char* name) {
@@ -156,18 +167,7 @@ Vec5 meanQOnTheCoupledSystem(int steps, int average_over) {
   c.adapt_measurement_noise = false;
   for (int i = 0; i < 5; ++i) c.q0[i] = 4.0 * q_true(i);
   auto filter = std::make_unique<Filter>(model, c);  // the 5,000-innovation window: 160 kB
-  tools::GaussianNoise noise(7);
-  const Mat5 Q = q_true.asDiagonal();
-  const Mat3 R = Vec3(kTrueR).asDiagonal();
-  Vec5 x = Vec5::Zero(), mean = Vec5::Zero();
-  for (int k = 0; k < steps; ++k) {
-    const Eigen::Vector2d u(std::sin(0.05 * k), std::cos(0.03 * k));
-    x = model.A * x + model.B * u + test::sample<5>(noise, Q);
-    const Vec3 y = model.C * x + test::sample<3>(noise, R);
-    filter->step(u, estimator::MeasurementSample<double>::all(y));
-    if (k >= steps - average_over) mean += filter->processNoise().diagonal() / average_over;
-  }
-  return mean.cwiseQuotient(q_true);
+  return simulate(*filter, model, q_true, 7, steps, average_over).q.cwiseQuotient(q_true);
 }
 
 template <typename T, int N, int M>

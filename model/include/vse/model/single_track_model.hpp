@@ -99,7 +99,6 @@ class SingleTrackModel {
         v_hyst_(T(options.low_speed_hysteresis)),
         v_div_(T(options.min_divisor_speed)),
         max_steer_(T(options.max_steering_angle)),
-        load_transfer_(T(vehicle.mass * vehicle.cg_height / vehicle.wheelbase())),
         loads_(vehicle),
         front_stiffness_(vehicle, true),
         rear_stiffness_(vehicle, false) {}
@@ -254,12 +253,11 @@ class SingleTrackModel {
     if (c.mode == LateralMode::kDynamic) {
       const LateralForces f = lateralForces(c, x);
       // Fy = C(Fz) alpha: dFy/dax = (dC/dFz)(dFz/dax) alpha; dFyf/d(delta) = Cf.
-      const T dfyf_dax = c.fz.front > T(0)
-                             ? -front_stiffness_.loadSlope(c.fz.front) * load_transfer_ * f.alpha_f
-                             : T(0);
-      const T dfyr_dax = c.fz.rear > T(0)
-                             ? rear_stiffness_.loadSlope(c.fz.rear) * load_transfer_ * f.alpha_r
-                             : T(0);
+      const T& transfer = loads_.transferPerAx();
+      const T dfyf_dax =
+          c.fz.front > T(0) ? -front_stiffness_.loadSlope(c.fz.front) * transfer * f.alpha_f : T(0);
+      const T dfyr_dax =
+          c.fz.rear > T(0) ? rear_stiffness_.loadSlope(c.fz.rear) * transfer * f.alpha_r : T(0);
       const T along = fxf + c.cf;  // d(Fxf sin + Fyf cos)/d(delta) = (Fxf + Cf) cos - Fyf sin
       const T across = along * c.cos_delta - f.fyf * c.sin_delta;
       B(kVx, kSteer) = -(along * c.sin_delta + f.fyf * c.cos_delta) * inv_m_;
@@ -318,7 +316,6 @@ class SingleTrackModel {
   VehicleParams vehicle_;
   ModelOptions options_;
   T inv_m_, inv_iz_, lf_, lr_, inv_l_, inv_tau_, v_low_, v_hyst_, v_div_, max_steer_;
-  T load_transfer_;  // m h / L: dFzr/dax = -dFzf/dax (eq 9), kg
   AxleLoadModel<T> loads_;
   AxleCorneringStiffness<T> front_stiffness_, rear_stiffness_;
 };

@@ -29,7 +29,8 @@ class AxleLoadModel {
         h_(T(p.cg_height)),
         l_(T(p.wheelbase())),
         static_front_(m_ * T(kGravity) * T(p.lr) / l_),
-        static_rear_(m_ * T(kGravity) * T(p.lf) / l_) {}
+        static_rear_(m_ * T(kGravity) * T(p.lf) / l_),
+        transfer_per_ax_(T(p.mass * p.cg_height / p.wheelbase())) {}
 
   AxleLoads<T> operator()(const T& ax) const {
     const T transfer = m_ * ax * h_ / l_;
@@ -38,9 +39,13 @@ class AxleLoadModel {
     return {front > T(0) ? front : T(0), rear > T(0) ? rear : T(0)};
   }
 
+  // m h / L = dFzr/dax = -dFzf/dax, kg: what an ax change moves (the model's input Jacobian).
+  const T& transferPerAx() const { return transfer_per_ax_; }
+
  private:
   T m_, h_, l_;                   // kg, m, m
   T static_front_, static_rear_;  // N
+  T transfer_per_ax_;             // kg
 };
 
 template <typename T>
@@ -120,7 +125,7 @@ class AxleCorneringStiffness {
   T n_;            // tires on the axle
   T q_load_;       // N: the axle load at which the stiffness peaks (q = 1)
   T a3_;           // N per degree
-  T inv_q_load_;   // 1/N
+  T inv_q_load_;   // 1/N (the slope multiplies, the stiffness divides: each keeps its own bits)
   T slope_scale_;  // N/rad per N
 };
 
