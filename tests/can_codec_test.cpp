@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
@@ -78,6 +79,22 @@ int checkStaticEncoding() {
     for (int b = 0; b < 8; ++b) EXPECT_EQ(packed[b], generic[b]) << M.name << "." << s.name;
     ++checked;
   }
+  // A counter or enumeration takes a whole number, encoded without floating point.
+  if constexpr (s.factor == 1.0 && s.offset == 0.0) {
+    for (std::uint32_t v :
+         {0u, 1u, 2u, static_cast<std::uint32_t>(hi) - 1u, static_cast<std::uint32_t>(hi),
+          static_cast<std::uint32_t>(hi) + 1u, 0xFFFFFFu, 0x1000000u, 0xFFFFFFFFu}) {
+      std::uint8_t generic[8] = {};
+      const std::uint8_t generic_flags = vse::can::encode(generic, s, static_cast<double>(v));
+      vse::can::PayloadWord w;
+      const std::uint8_t flags = w.put<M, S>(v);
+      std::uint8_t packed[8];
+      w.store(packed);
+      EXPECT_EQ(flags, generic_flags) << M.name << "." << s.name << " = " << v << "u";
+      for (int b = 0; b < 8; ++b) EXPECT_EQ(packed[b], generic[b]) << M.name << "." << s.name;
+      ++checked;
+    }
+  }
   return checked;
 }
 
@@ -101,6 +118,84 @@ TEST(CanCodec, CompileTimeEncodingOfTheOutputFramesMatchesTheGenericCodec) {
   checked += checkStaticEncodingOfMessage<p::kVseDiag>();
   checked += checkStaticEncodingOfMessage<p::kVseOffsets>();
   EXPECT_GT(checked, 300);
+}
+
+// The single-precision shortcut of a Cortex-M4F (toRawSingle) either gives toRaw's raw value,
+// with nothing clamped, or declines: over random values across and beyond each output signal's
+// range, values a float rounding error from a half step, and the range's ends. Run here on the
+// host, where put() itself does not take the shortcut.
+template <const vse::can::MessageDef& M, std::uint8_t S>
+void checkSingleEncoding(std::uint64_t& accepted, std::uint64_t& in_range) {
+  const SignalDef& s = M.signal(S);
+  constexpr vse::can::SingleEncodeLimits single = vse::can::singleEncodeLimits(M.signal(S));
+  if constexpr (!single.usable) {
+    return;
+  } else {
+    const vse::can::EncodeLimits limits = vse::can::encodeLimits(s);
+    std::uint64_t state = 0x9E3779B97F4A7C15ull ^ (std::uint64_t{M.id} << 8 | S);
+    auto uniform = [&state] {  // xorshift64*: the same values on every platform
+      state ^= state >> 12, state ^= state << 25, state ^= state >> 27;
+      return static_cast<double>((state * 0x2545F4914F6CDD1Dull) >> 11) * 0x1.0p-53;
+    };
+    const double lo =
+        s.hasRange() ? s.minimum : static_cast<double>(vse::can::rawMin(s)) * s.factor;
+    const double hi =
+        s.hasRange() ? s.maximum : static_cast<double>(vse::can::rawMax(s)) * s.factor;
+    auto check = [&](double v, bool count) {
+      std::int64_t expected = 0;
+      const std::uint8_t flags = vse::can::toRaw(limits, v, expected);
+      std::int64_t raw = -1;
+      if (vse::can::toRawSingle(single, v, raw)) {
+        ASSERT_EQ(flags, vse::can::kEncodeOk) << M.name << "." << s.name << " = " << v;
+        ASSERT_EQ(raw, expected) << M.name << "." << s.name << " = " << v;
+        accepted += count;
+      }
+      in_range += count;
+    };
+    for (int i = 0; i < 200000; ++i) {
+      const double v = lo + (hi - lo) * uniform();
+      check(v, true);
+      check(lo + (hi - lo) * (1.2 * uniform() - 0.1), false);
+      // A half step, moved by up to 20 float rounding errors either way.
+      const double half = (std::floor(v / s.factor) + 0.5) * s.factor;
+      check(half * (1.0 + (uniform() - 0.5) * 4e-6), false);
+      check(std::nextafter(half, 0.0), false);
+      check(half, false);
+    }
+    for (double v :
+         {lo, hi, std::nextafter(lo, -1e300), std::nextafter(lo, 1e300), std::nextafter(hi, -1e300),
+          std::nextafter(hi, 1e300), 0.0, -0.0, 1e-300, -1e-300, 1e-40, -1e-40, 1e300, -1e300,
+          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::quiet_NaN()}) {
+      check(v, false);
+    }
+  }
+}
+
+template <const vse::can::MessageDef& M, std::size_t... I>
+void checkSingleEncodingOfMessage(std::uint64_t& accepted, std::uint64_t& in_range,
+                                  std::index_sequence<I...>) {
+  (checkSingleEncoding<M, static_cast<std::uint8_t>(I)>(accepted, in_range), ...);
+}
+
+TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclines) {
+  namespace p = vse::protocol;
+  std::uint64_t accepted = 0;
+  std::uint64_t in_range = 0;
+  auto message = [&]<const vse::can::MessageDef & M>() {
+    checkSingleEncodingOfMessage<M>(accepted, in_range, std::make_index_sequence<M.signal_count>{});
+  };
+  message.operator()<p::kVseVelocity>();
+  message.operator()<p::kVseYawForce>();
+  message.operator()<p::kVseSigma>();
+  message.operator()<p::kVseStatus>();
+  message.operator()<p::kVseOffsets>();
+  // At least the 15 scaled signals (the CRC, counters and enumerations take part too).
+  EXPECT_GE(in_range, 15u * 200000u);
+  // The shortcut is what almost every value takes: the rest pays for double in software.
+  EXPECT_GT(static_cast<double>(accepted), 0.99 * static_cast<double>(in_range));
+  std::printf("single-precision encoding took %.4f %% of in-range values\n",
+              100.0 * static_cast<double>(accepted) / static_cast<double>(in_range));
 }
 
 TEST(CanCodec, IntelLayoutMatchesAHandComputedFrame) {

@@ -2,6 +2,8 @@
 // with finite states, a symmetric positive definite P, and the right status bits.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -134,6 +136,44 @@ TYPED_TEST(Robustness, ReversingIsFlaggedAndFinite) {
   }
   EXPECT_LT(static_cast<double>(f.state()(0)), 0.0) << "the estimate follows into reverse";
   this->expectHealthy(f, "reversing");
+}
+
+// The sideslip's one-sigma is P's (Vx, Vy) block carried through beta = atan2(Vy, |Vx|): checked
+// against a central-difference gradient, driving forwards and in reverse, and infinite at rest.
+TYPED_TEST(Robustness, SideslipSigmaPropagatesTheVelocityCovariance) {
+  using S = typename TestFixture::T;
+  auto& f = this->filter_;
+  auto expected = [&f] {
+    const double vx = static_cast<double>(f.state()(0));
+    const double vy = static_cast<double>(f.state()(1));
+    auto beta = [](double x, double y) { return std::atan2(y, std::abs(x)); };
+    const double h = 1e-6 * std::abs(vx);
+    const double jx = (beta(vx + h, vy) - beta(vx - h, vy)) / (2 * h);
+    const double jy = (beta(vx, vy + h) - beta(vx, vy - h)) / (2 * h);
+    const auto P = f.covariance();
+    return std::sqrt(jx * jx * static_cast<double>(P(0, 0)) +
+                     2 * jx * jy * static_cast<double>(P(0, 1)) +
+                     jy * jy * static_cast<double>(P(1, 1)));
+  };
+  const double tolerance = std::is_same_v<S, float> ? 1e-3 : 1e-6;
+  for (int k = 0; k < 300; ++k) f.step({S(0.05), S(0.0)}, this->measurement(20.0, 0.1, 2.0));
+  ASSERT_NE(static_cast<double>(f.covariance()(0, 1)), 0.0);
+  const double forwards = static_cast<double>(f.sideslipStandardDeviation());
+  EXPECT_GT(forwards, 0.0);
+  EXPECT_NEAR(forwards, expected(), tolerance * expected()) << "forwards";
+  for (int k = 0; k < 2000; ++k) {
+    const double vx = std::max(-3.0, 20.0 - 0.02 * k);
+    f.step({S(0.05), S(0.0)}, this->measurement(vx, -0.01, 0.0));
+  }
+  ASSERT_LT(static_cast<double>(f.state()(0)), 0.0);
+  const double reverse = static_cast<double>(f.sideslipStandardDeviation());
+  EXPECT_NEAR(reverse, expected(), tolerance * expected()) << "in reverse";
+
+  FilterConfig at_rest = TypeParam::config();
+  at_rest.x0[0] = 0.0;
+  at_rest.x0[1] = 0.0;
+  f.configure(at_rest);
+  EXPECT_EQ(f.sideslipStandardDeviation(), std::numeric_limits<S>::infinity());
 }
 
 TYPED_TEST(Robustness, LargeSteeringAndClamping) {

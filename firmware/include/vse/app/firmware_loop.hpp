@@ -323,6 +323,7 @@ class FirmwareLoop {
     e.fxf = static_cast<double>(x(3));
     e.fxr = static_cast<double>(x(4));
     e.sideslip = static_cast<double>(filter_.sideslip());
+    e.sd_sideslip = static_cast<double>(filter_.sideslipStandardDeviation());
     e.sd_vx = static_cast<double>(filter_.standardDeviation(0));
     e.sd_vy = static_cast<double>(filter_.standardDeviation(1));
     e.sd_yaw_rate = static_cast<double>(filter_.standardDeviation(2));
@@ -332,18 +333,6 @@ class FirmwareLoop {
     e.lateral_accel_offset = offsets_.lateralAccel();
     e.offset_state = offsets_.state();
     e.offset_samples = offsets_.samples();
-    // beta = atan2(Vy, Vx): first-order propagation of the (Vx, Vy) block of P.
-    const double d = e.vx * e.vx + e.vy * e.vy;
-    if (d > 0.0) {
-      const double jx = -e.vy / d;
-      const double jy = e.vx / d;
-      const double var = jx * jx * static_cast<double>(filter_.covariance(0, 0)) +
-                         2.0 * jx * jy * static_cast<double>(filter_.covariance(0, 1)) +
-                         jy * jy * static_cast<double>(filter_.covariance(1, 1));
-      e.sd_sideslip = std::sqrt(var > 0.0 ? var : 0.0);
-    } else {
-      e.sd_sideslip = std::numeric_limits<double>::infinity();
-    }
   }
 
   void emit() {

@@ -7,7 +7,6 @@
 
 #include "vse/app/frame_counters.hpp"
 #include "vse/app/sensor_offsets.hpp"
-#include "vse/can/codec.hpp"
 #include "vse/can/e2e.hpp"
 #include "vse/can/static_encode.hpp"
 #include "vse/hal/can_bus.hpp"
@@ -89,12 +88,12 @@ class OutputEncoder {
       can::PayloadWord w;
       w.put<p::kVseStatus, s::kTechnique>(e.technique);
       w.put<p::kVseStatus, s::kValidity>(validity);
-      w.put<p::kVseStatus, s::kUpdateMode>(static_cast<double>(e.mode));
+      w.put<p::kVseStatus, s::kUpdateMode>(static_cast<std::uint8_t>(e.mode));
       w.put<p::kVseStatus, s::kNisDof>(e.nis_dof);
       w.put<p::kVseStatus, s::kFaults>(e.faults & 0xFFFFu);
       w.put<p::kVseStatus, s::kNis>(e.nis);  // saturates at 25.5
       w.put<p::kVseStatus, s::kResetCount>(e.reset_count % 256u);
-      w.put<p::kVseStatus, s::kOffsetState>(static_cast<double>(e.offset_state));
+      w.put<p::kVseStatus, s::kOffsetState>(static_cast<std::uint8_t>(e.offset_state));
       finish(out[3], p::kVseStatus, w);
     }
 
@@ -117,70 +116,66 @@ class OutputEncoder {
       &protocol::kVseVelocity, &protocol::kVseYawForce, &protocol::kVseSigma,
       &protocol::kVseStatus,   &protocol::kVseDiag,     &protocol::kVseOffsets};
 
-  static void start(hal::CanFrame& f, const can::MessageDef& m) {
+  static void finish(hal::CanFrame& f, const can::MessageDef& m, const can::PayloadWord& w) {
     f = hal::CanFrame{};
     f.id = m.id;
     f.len = m.dlc;
-  }
-  static void finish(hal::CanFrame& f, const can::MessageDef& m, const can::PayloadWord& w) {
-    start(f, m);
     w.store(f.data);
   }
-  // The diagnostic page's signals are chosen at run time: the generic codec.
-  static void put(hal::CanFrame& f, const can::MessageDef& m, std::uint8_t signal, double value) {
-    can::encode(f.data, m.signal(signal), value);
+
+  // One page of the multiplexed diagnostic frame: its number and two counters, which go out
+  // modulo 2^24 (the DBC says so).
+  template <std::uint8_t A, std::uint8_t B>
+  static void putPage(can::PayloadWord& w, std::uint8_t page, std::uint32_t a, std::uint32_t b) {
+    namespace d = vse::protocol::vse_diag;
+    w.put<protocol::kVseDiag, d::kPage>(page);
+    w.put<protocol::kVseDiag, A>(a % (1u << 24));
+    w.put<protocol::kVseDiag, B>(b % (1u << 24));
   }
 
   void encodeDiag(hal::CanFrame& f, const FrameCounters& c, const hal::BusStatus& bus) {
     namespace d = vse::protocol::vse_diag;
-    const can::MessageDef& m = protocol::kVseDiag;
     auto r = [&](RejectReason reason) { return c.rejectedFor(reason); };
-    std::uint32_t a = 0;
-    std::uint32_t b = 0;
-    std::uint8_t sa = 0;
-    std::uint8_t sb = 0;
+    can::PayloadWord w;
     switch (page_) {
       case 0:
-        a = c.received, b = c.accepted, sa = d::kRxFrames, sb = d::kRxAccepted;
+        putPage<d::kRxFrames, d::kRxAccepted>(w, page_, c.received, c.accepted);
         break;
       case 1:
-        a = r(RejectReason::kCrc), b = r(RejectReason::kLength);
-        sa = d::kRejectedCrc, sb = d::kRejectedLength;
+        putPage<d::kRejectedCrc, d::kRejectedLength>(w, page_, r(RejectReason::kCrc),
+                                                     r(RejectReason::kLength));
         break;
       case 2:
-        a = r(RejectReason::kRepeated), b = r(RejectReason::kSequence);
-        sa = d::kRejectedRepeated, sb = d::kRejectedSequence;
+        putPage<d::kRejectedRepeated, d::kRejectedSequence>(w, page_, r(RejectReason::kRepeated),
+                                                            r(RejectReason::kSequence));
         break;
       case 3:
-        a = r(RejectReason::kInvalid), b = r(RejectReason::kRange);
-        sa = d::kRejectedInvalid, sb = d::kRejectedRange;
+        putPage<d::kRejectedInvalid, d::kRejectedRange>(w, page_, r(RejectReason::kInvalid),
+                                                        r(RejectReason::kRange));
         break;
       case 4:
-        a = r(RejectReason::kUnknownId), b = r(RejectReason::kExtended);
-        sa = d::kRejectedUnknownId, sb = d::kRejectedExtended;
+        putPage<d::kRejectedUnknownId, d::kRejectedExtended>(w, page_, r(RejectReason::kUnknownId),
+                                                             r(RejectReason::kExtended));
         break;
       case 5:
-        a = r(RejectReason::kRemote), b = r(RejectReason::kErrorFrame);
-        sa = d::kRejectedRemote, sb = d::kRejectedErrorFrame;
+        putPage<d::kRejectedRemote, d::kRejectedErrorFrame>(w, page_, r(RejectReason::kRemote),
+                                                            r(RejectReason::kErrorFrame));
         break;
       case 6:
-        a = c.lost, b = c.stale_events, sa = d::kLostFrames, sb = d::kStaleEvents;
+        putPage<d::kLostFrames, d::kStaleEvents>(w, page_, c.lost, c.stale_events);
         break;
       case 7:
-        a = c.missed_deadlines, b = c.skipped_cycles;
-        sa = d::kMissedDeadlines, sb = d::kSkippedCycles;
+        putPage<d::kMissedDeadlines, d::kSkippedCycles>(w, page_, c.missed_deadlines,
+                                                        c.skipped_cycles);
         break;
       case 8:
-        a = c.send_dropped, b = bus.rx_overflow, sa = d::kTxDropped, sb = d::kRxOverflow;
+        putPage<d::kTxDropped, d::kRxOverflow>(w, page_, c.send_dropped, bus.rx_overflow);
         break;
       default:
-        a = bus.bus_errors, b = bus.reopens, sa = d::kBusErrors, sb = d::kBusReopens;
+        putPage<d::kBusErrors, d::kBusReopens>(w, page_, bus.bus_errors, bus.reopens);
         break;
     }
-    start(f, m);
-    put(f, m, d::kPage, page_);
-    put(f, m, sa, a % (1u << 24));  // counters go out modulo 2^24 (the DBC says so)
-    put(f, m, sb, b % (1u << 24));
+    finish(f, protocol::kVseDiag, w);
     page_ = static_cast<std::uint8_t>((page_ + 1) % kDiagPages);
   }
 

@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "vse/estimator/config.hpp"
 #include "vse/estimator/linalg.hpp"
@@ -114,6 +115,22 @@ class FilterCore {
     using std::abs;
     using std::atan2;
     return atan2(x_(1) * scale(1), abs(x_(0) * scale(0)));
+  }
+
+  // One-sigma of sideslip(), rad: the (Vx, Vy) block of P carried through atan2(Vy, |Vx|) to
+  // first order. Infinite at standstill, where the angle is undefined.
+  T sideslipStandardDeviation() const {
+    using std::abs;
+    using std::sqrt;
+    const T vx = abs(x_(0) * scale(0));
+    const T vy = x_(1) * scale(1);
+    const T d = vx * vx + vy * vy;
+    if (!(d > T(0))) return std::numeric_limits<T>::infinity();
+    const T jx = (x_(0) < T(0) ? vy : -vy) / d;  // d beta / d Vx
+    const T jy = vx / d;                         // d beta / d Vy
+    const T var =
+        jx * jx * covariance(0, 0) + T(2) * jx * jy * covariance(0, 1) + jy * jy * covariance(1, 1);
+    return sqrt(var > T(0) ? var : T(0));
   }
 
  protected:
