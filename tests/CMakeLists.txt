@@ -191,6 +191,12 @@ if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME eval_report
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_eval_report.py ${PROJECT_BINARY_DIR})
 endif()
+# The identifiability analysis behind issue 2 point 3 (docs/estimator.md): its systems are the
+# C++ tests' own and its documented figures hold. Host builds only; numpy from Debian.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME noise_identifiability
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_noise_identifiability.py)
+endif()
 add_test(NAME readme_frame_table_matches_dbc
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/dbc/dbc2cpp.py
     ${PROJECT_SOURCE_DIR}/firmware/protocol/vse.dbc --check-markdown ${PROJECT_SOURCE_DIR}/README.md)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """How much the innovations can tell about Q, on the synthetic system of
 tests/noise_adaptation_test.cpp (test::LinearModel in tests/test_support.hpp; the matrices
-below mirror it).
+below mirror it, and the ctest noise_identifiability checks that they do).
 
 Two figures, both with R known (the case the test asks of Q):
 
