@@ -15,9 +15,10 @@ namespace vse::tools {
 
 struct EstimateRow {
   double t = 0.0;
-  double x[5] = {};   // vx, vy, r, fxf, fxr (SI)
-  double beta = 0.0;  // rad
-  double sd[5] = {};  // one-sigma of x
+  double x[5] = {};      // vx, vy, r, fxf, fxr (SI)
+  double beta = 0.0;     // rad
+  double sd[5] = {};     // one-sigma of x
+  double sd_beta = 0.0;  // one-sigma of beta, rad (infinite at standstill)
   double nis = 0.0;
   double nees = 0.0;  // against the truth, if runFilter was given one (5 dof)
   std::uint32_t faults = 0;
@@ -68,6 +69,7 @@ std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::Filter
       e.sd[i] = static_cast<double>(filter.standardDeviation(i));
     }
     e.beta = static_cast<double>(filter.sideslip());
+    e.sd_beta = static_cast<double>(filter.sideslipStandardDeviation());
     if (truth != nullptr) {
       const std::array<double, 5>& xt = (*truth)[out.size()];
       Eigen::Matrix<double, 5, 1> err;

@@ -26,8 +26,9 @@ Runs a vehicle state estimator over a sensor log and writes the estimates.
 Input CSV (header required, extra columns ignored, an empty cell = no sample):
   t,delta,ax,vx,r,ay      s, road-wheel angle rad, m/s^2, m/s, rad/s, m/s^2 (left turn +)
 Output CSV:
-  t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,nis,status
-  (SI units; sd_* one-sigma; nis of the fused rows; status = fault bits, docs/estimator.md)
+  t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,sd_beta,nis,status
+  (SI units; sd_* one-sigma, sd_beta to first order and inf at standstill; nis of the fused
+  rows; status = fault bits, docs/estimator.md)
 
 Options:
   --input FILE       sensor log (default: standard input; a single positional argument too)
@@ -154,11 +155,11 @@ void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& 
                     bool single_precision) {
   // Enough digits to round-trip the scalar type, so the golden test sees every bit.
   const char* num = single_precision ? "%.9g" : "%.17g";
-  std::fputs("t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,nis,status\n", out);
+  std::fputs("t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,sd_beta,nis,status\n", out);
   for (const auto& e : rows) {
     std::fprintf(out, "%.6f", e.t);
-    const double* values[] = {&e.x[0],  &e.x[1],  &e.x[2],  &e.x[3],  &e.x[4],  &e.beta,
-                              &e.sd[0], &e.sd[1], &e.sd[2], &e.sd[3], &e.sd[4], &e.nis};
+    const double* values[] = {&e.x[0],  &e.x[1],  &e.x[2],  &e.x[3],  &e.x[4],    &e.beta, &e.sd[0],
+                              &e.sd[1], &e.sd[2], &e.sd[3], &e.sd[4], &e.sd_beta, &e.nis};
     for (const double* v : values) {
       std::fputc(',', out);
       std::fprintf(out, num, *v);
