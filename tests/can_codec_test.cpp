@@ -156,7 +156,7 @@ void checkSingleEncoding(std::uint64_t& accepted, std::uint64_t& in_range) {
       const double v = lo + (hi - lo) * uniform();
       check(v, true);
       check(lo + (hi - lo) * (1.2 * uniform() - 0.1), false);
-      // A half step, moved by up to 20 float rounding errors either way.
+      // A half step, moved by up to 2e-6 relative (some 30 float rounding errors) either way.
       const double half = (std::floor(v / s.factor) + 0.5) * s.factor;
       check(half * (1.0 + (uniform() - 0.5) * 4e-6), false);
       check(std::nextafter(half, 0.0), false);
