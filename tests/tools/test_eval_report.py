@@ -51,7 +51,7 @@ class EvalReport(unittest.TestCase):
         for mode, title in (("matched", "Matched truth"), ("Magic Formula", "Magic Formula truth")):
             summary = {}
             for r in rows(section(self.text, title)):
-                if len(r) == 9 and r[1] == "0.8":
+                if len(r) == 10 and r[1] == "0.8":
                     summary[(r[0], r[2])] = float(r[3].split("±")[0])
             for r in (r for r in table if r[0] == mode):
                 # columns 3-5: beta RMSE, r RMSE and NEES, each "both / q / r"

@@ -65,7 +65,7 @@ estimator::FilterConfig studyConfig(const model::VehicleParams& estimator_car) {
 }
 
 struct RunMetrics {
-  double beta_rmse, r_rmse, beta_max, nees, nis, t_converge;
+  double beta_rmse, r_rmse, beta_max, nees, beta_nees, nis, t_converge;
   std::vector<double> beta, r;  // time series (kept for the plots of seed 1)
 };
 
@@ -101,17 +101,20 @@ Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode
 RunMetrics evaluate(const Scenario& s, Technique t, const estimator::FilterConfig& config) {
   const auto rows = tools::runTechnique(t, false, s.log, config, &s.truth);
   RunMetrics m{};
-  std::vector<double> nees, nis;
+  std::vector<double> nees, beta_nees, nis;
   for (const auto& e : rows) {
     m.beta.push_back(e.beta);
     m.r.push_back(e.x[2]);
     nees.push_back(e.nees);
+    const double z = (e.beta - s.beta_true[m.beta.size() - 1]) / e.sd_beta;  // 0 at standstill
+    beta_nees.push_back(z * z);
     if (e.fused == 0b111) nis.push_back(e.nis);
   }
   m.beta_rmse = tools::rmse(m.beta, s.beta_true);
   m.r_rmse = tools::rmse(m.r, s.r_true);
   m.beta_max = tools::maxAbsError(m.beta, s.beta_true);
   m.nees = tools::mean(nees);
+  m.beta_nees = tools::mean(beta_nees);
   m.nis = tools::mean(nis);
   m.t_converge = tools::timeToConverge(s.t, m.beta, s.beta_true, 1e-3);
   return m;
@@ -159,27 +162,31 @@ void writeTables(std::ostream& md, const Results& res, int mode, int seeds) {
   md << "\n#### Summary over the " << seeds
      << " seeds (mean ± sd), consistency and convergence\n\n";
   md << "NEES: mean over the run of the 5-state normalised estimation error squared (5 for a "
-        "consistent filter); NIS: mean over fully fused steps (3 expected); convergence: first "
-        "time after which |β error| stays below 1e-3 rad (seed 1).\n\n";
+        "consistent filter); β NEES: the same for the sideslip alone, (β error / sd_β)^2 with "
+        "sd_β the filter's own one-sigma of β (1 for a consistent filter); NIS: mean over fully "
+        "fused steps (3 expected); convergence: first time after which |β error| stays below "
+        "1e-3 rad (seed 1).\n\n";
   md << "| manoeuvre | μ | technique | β RMSE (rad) | r RMSE (rad/s) | max abs β error (rad) | "
-        "NEES | NIS | converged (s) |\n";
-  md << "|---|---|---|---|---|---|---|---|---|\n";
+        "NEES | β NEES | NIS | converged (s) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int m = 0; m < 5; ++m) {
     for (int f = 0; f < 2; ++f) {
       for (int t = 0; t < 6; ++t) {
-        std::vector<double> b, r, bm, ne, ni;
+        std::vector<double> b, r, bm, ne, bn, ni;
         for (int k = 0; k < seeds; ++k) {
           const RunMetrics& x = res[mode][m][f][t][k];
           b.push_back(x.beta_rmse);
           r.push_back(x.r_rmse);
           bm.push_back(x.beta_max);
           ne.push_back(x.nees);
+          bn.push_back(x.beta_nees);
           ni.push_back(x.nis);
         }
         md << "| " << kManeuvers[m] << " | " << kFrictions[f] << " | " << kTechniques[t].name()
            << " | " << pm(b) << " | " << pm(r) << " | " << sci(tools::mean(bm)) << " | "
-           << fixed(tools::mean(ne), 2) << " | " << fixed(tools::mean(ni), 2) << " | "
-           << fixed(res[mode][m][f][t][0].t_converge, 2) << " |\n";
+           << fixed(tools::mean(ne), 2) << " | " << fixed(tools::mean(bn), 2) << " | "
+           << fixed(tools::mean(ni), 2) << " | " << fixed(res[mode][m][f][t][0].t_converge, 2)
+           << " |\n";
       }
     }
   }
