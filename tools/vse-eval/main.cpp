@@ -102,11 +102,12 @@ RunMetrics evaluate(const Scenario& s, Technique t, const estimator::FilterConfi
   const auto rows = tools::runTechnique(t, false, s.log, config, &s.truth);
   RunMetrics m{};
   std::vector<double> nees, beta_nees, nis;
-  for (const auto& e : rows) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& e = rows[i];
     m.beta.push_back(e.beta);
     m.r.push_back(e.x[2]);
     nees.push_back(e.nees);
-    const double z = (e.beta - s.beta_true[m.beta.size() - 1]) / e.sd_beta;  // 0 at standstill
+    const double z = (e.beta - s.beta_true[i]) / e.sd_beta;  // 0 at standstill
     beta_nees.push_back(z * z);
     if (e.fused == 0b111) nis.push_back(e.nis);
   }

@@ -74,9 +74,7 @@ class PayloadWord {
   // guarantees that signals do not overlap). Returns can::encode's EncodeFlag bits.
   template <const MessageDef& M, std::uint8_t S>
   std::uint8_t put(double value) {
-    constexpr const SignalDef& s = M.signals[S];
-    static_assert(S < M.signal_count, "no such signal");
-    static_assert(s.order == ByteOrder::kIntel, "only Intel-order signals are packed in a word");
+    constexpr const SignalDef& s = signal<M, S>();
     constexpr EncodeLimits limits = encodeLimits(s);
     constexpr SingleEncodeLimits single = singleEncodeLimits(s);
     std::int64_t raw = 0;
@@ -84,7 +82,7 @@ class PayloadWord {
     if (!(kSinglePrecisionFpu && single.usable && toRawSingle(single, value, raw))) {
       flags = toRaw(limits, value, raw);
     }
-    word_ |= (static_cast<std::uint64_t>(raw) & detail::mask(s.length)) << s.start_bit;
+    pack<M, S>(raw);
     return flags;
   }
 
@@ -94,9 +92,7 @@ class PayloadWord {
   // hundreds of instructions a signal.
   template <const MessageDef& M, std::uint8_t S, std::integral V>
   requires(sizeof(V) <= 4) std::uint8_t put(V value) {
-    constexpr const SignalDef& s = M.signals[S];
-    static_assert(S < M.signal_count, "no such signal");
-    static_assert(s.order == ByteOrder::kIntel, "only Intel-order signals are packed in a word");
+    constexpr const SignalDef& s = signal<M, S>();
     static_assert(s.factor == 1.0 && s.offset == 0.0, "a scaled signal takes a physical value");
     constexpr std::int64_t lo = static_cast<std::int64_t>(s.minimum);
     constexpr std::int64_t hi = static_cast<std::int64_t>(s.maximum);
@@ -115,13 +111,27 @@ class PayloadWord {
       raw = raw < raw_min ? raw_min : raw_max;
     }
     if (s.has_invalid && raw == s.invalid_raw) raw += raw < 0 ? 1 : -1;
-    word_ |= (static_cast<std::uint64_t>(raw) & detail::mask(s.length)) << s.start_bit;
+    pack<M, S>(raw);
     return flags;
   }
 
   void store(std::uint8_t* data) const { detail::storeWord(data, word_, true); }
 
  private:
+  template <const MessageDef& M, std::uint8_t S>
+  static constexpr const SignalDef& signal() {
+    static_assert(S < M.signal_count, "no such signal");
+    static_assert(M.signals[S].order == ByteOrder::kIntel,
+                  "only Intel-order signals are packed in a word");
+    return M.signals[S];
+  }
+
+  template <const MessageDef& M, std::uint8_t S>
+  void pack(std::int64_t raw) {
+    constexpr const SignalDef& s = M.signals[S];
+    word_ |= (static_cast<std::uint64_t>(raw) & detail::mask(s.length)) << s.start_bit;
+  }
+
   std::uint64_t word_ = 0;
 };
 
