@@ -92,8 +92,16 @@ add_test(NAME cli_input_noise_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
     "-DARGS=--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
-    "-DSUMMARY=input noise @NOISE@)"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_input_noise_matters.cmake)
+    -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 "-DSUMMARY=input noise @VALUE@)"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+add_test(NAME cli_bad_q_form COMMAND ${estimate} --q-form upper ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+set_tests_properties(cli_bad_q_form PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_q_form_reaches_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
+    "-DARGS=--adapt cm --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
+    -DOPTION=--q-form -DDEFAULT=full -DOTHER=diagonal "-DSUMMARY=, Q @VALUE@,"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_malformed_line_names_the_line
@@ -166,8 +174,8 @@ add_test(NAME firmware_input_noise_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
     "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
-    -DSUMMARY=input_noise=@NOISE@
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_input_noise_matters.cmake)
+    -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 -DSUMMARY=input_noise=@VALUE@
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
 # No CAN in this kernel (or no such interface): a clear message and a failing exit code.

@@ -3,7 +3,10 @@
 //
 // The system is test::LinearModel (every state reaches a measurement within two steps). Truth: Q =
 // diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4), R = diag(1e-2, 2e-2, 5e-3). The filters start from Q0 = 4 Q
-// and R0 = R / 4 (both wrong by 4x, in opposite directions).
+// and R0 = R / 4 (both wrong by 4x, in opposite directions). Its two random walks' Q is beyond
+// any estimator in the run (tools/analysis/noise_identifiability.py), so every Q diagonal is
+// checked on two systems built for it: "coupled" (the random walks drive the measured states)
+// and "seen" (they are measured too).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -159,38 +162,121 @@ LinearModel<double> coupledModel() {
   return model;
 }
 
+// The coupled system with the random walks measured as well (C's columns 3-4 no longer zero;
+// lag-0 singular values 0.18 0.11 0.065 0.050 0.041, the best of 150 random draws,
+// noise_identifiability.py --system seen), so that h depends on every state.
+LinearModel<double> seenModel() {
+  LinearModel<double> model = coupledModel();
+  const double columns[][3] = {{0, 3, 0.331},  {0, 4, -0.437}, {1, 3, 0.325},
+                               {1, 4, -0.335}, {2, 3, -0.125}, {2, 4, -0.183}};
+  for (const auto& c : columns) model.C(static_cast<int>(c[0]), static_cast<int>(c[1])) = c[2];
+  return model;
+}
+
+// How Q adapts (FilterConfig::cm_forgetting, diagonal_q); the default is the paper's.
+struct QForm {
+  double forgetting = 0.997;
+  bool diagonal = false;
+};
+
+// Q/Q_true averaged over the last `average_over` of `steps` steps on `model` with Q = 1e-3 I,
+// R known, from Q0 = 4 Q.
 template <typename Filter>
-Vec5 meanQOnTheCoupledSystem(int steps, int average_over) {
-  const LinearModel<double> model = coupledModel();
+Vec5 meanQ(const LinearModel<double>& model, int steps, int average_over, QForm form = {}) {
   const Vec5 q_true = Vec5::Constant(1e-3);
   estimator::FilterConfig c = test::linearConfig();
   c.adapt_measurement_noise = false;
+  c.cm_forgetting = form.forgetting;
+  c.diagonal_q = form.diagonal;
   for (int i = 0; i < 5; ++i) c.q0[i] = 4.0 * q_true(i);
   auto filter = std::make_unique<Filter>(model, c);  // the 5,000-innovation window: 160 kB
   return simulate(*filter, model, q_true, 7, steps, average_over).q.cwiseQuotient(q_true);
+}
+
+void printQ(const char* name, const Vec5& q) {
+  std::printf("%s: Q/Q_true %.3f %.3f %.3f %.3f %.3f\n", name, q(0), q(1), q(2), q(3), q(4));
 }
 
 template <typename T, int N, int M>
 using Mlp5000 = estimator::MaximumLikelihoodWindow<T, N, M, 5000>;
 
 TEST(NoiseAdaptation, MlpRecoversEveryQDiagonalWhereTheInnovationsCarryThem) {
-  const Vec5 mlp =
-      meanQOnTheCoupledSystem<estimator::Ekf<double, LinearModel, Mlp5000>>(300000, 150000);
+  const LinearModel<double> coupled = coupledModel();
+  const Vec5 mlp = meanQ<estimator::Ekf<double, LinearModel, Mlp5000>>(coupled, 300000, 150000);
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(mlp(i), 1.0, 0.2) << "MLP-EKF Q(" << i << "," << i << ")";
-  const Vec5 cm = meanQOnTheCoupledSystem<CmEkf>(300000, 150000);
+  const Vec5 cm = meanQ<CmEkf>(coupled, 300000, 150000);
   // Structural, so a shorter run shows it (the window fills at step 5,000).
-  const Vec5 em =
-      meanQOnTheCoupledSystem<estimator::Ukf<double, LinearModel, Mlp5000>>(20000, 10000);
+  const Vec5 em = meanQ<estimator::Ukf<double, LinearModel, Mlp5000>>(coupled, 20000, 10000);
   EXPECT_NEAR(em(3), 4.0, 1e-9) << "the EM form's random-walk Q stays at Q0";
   EXPECT_NEAR(em(4), 4.0, 1e-9);
   EXPECT_GT((em.head<3>() - Vec3::Constant(4.0)).cwiseAbs().minCoeff(), 0.1) << "the others move";
-  const auto print = [](const char* name, const Vec5& q) {
-    std::printf("coupled system, %s: Q/Q_true %.3f %.3f %.3f %.3f %.3f\n", name, q(0), q(1), q(2),
-                q(3), q(4));
-  };
-  print("MLP-EKF", mlp);
-  print("CM-EKF", cm);
-  print("MLP-UKF (EM), 20,000 steps", em);
+  printQ("coupled system, MLP-EKF", mlp);
+  printQ("coupled system, CM-EKF", cm);
+  printQ("coupled system, MLP-UKF (EM), 20,000 steps", em);
+}
+
+// CM recovers them all too once its Q is held diagonal (diagonal_q), as the MLP-EKF's is: eq
+// 55's update then stands still where diag(K (C - S) K') = 0, five equations for five unknowns,
+// which on this system hold only at the truth. The forgetting factor sets a bias as well as the
+// speed: a constant-gain stochastic approximation settles O(1 - b) away from its fixed point.
+// Measured, seeds 3-8, mean of the second half of the run, Q/Q_true:
+//   b = 0.997 (the paper's), 3,000,000 steps: 0.83-0.95 on states 0-2, 1.08-1.18 on 3-4;
+//   b = 0.999, 1,000,000 steps: 0.95-1.06 on every state (3,000,000: 0.96-1.03);
+//   b = 0.9997: not settled at 1,000,000 steps (0.43-1.56), 0.97-1.06 at 3,000,000.
+// Like the MLP's 5,000-innovation window, b = 0.999 (a memory of 1,000 steps) is a setting for a
+// constant Q; the product keeps the paper's 0.997 for tracking. The UKF's CM is the same update
+// with the UKF's gain.
+TEST(NoiseAdaptation, CmRecoversEveryQDiagonalWhereTheInnovationsCarryThemWhenQIsHeldDiagonal) {
+  const LinearModel<double> coupled = coupledModel();
+  const QForm diagonal{0.999, true};
+  const Vec5 ekf = meanQ<CmEkf>(coupled, 1000000, 500000, diagonal);
+  const Vec5 ukf = meanQ<CmUkf>(coupled, 1000000, 500000, diagonal);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(ekf(i), 1.0, 0.2) << "CM-EKF, diagonal Q, Q(" << i << "," << i << ")";
+    EXPECT_NEAR(ukf(i), 1.0, 0.2) << "CM-UKF, diagonal Q, Q(" << i << "," << i << ")";
+  }
+  printQ("coupled system, CM-EKF, diagonal Q, b = 0.999, 1,000,000 steps", ekf);
+  printQ("coupled system, CM-UKF, diagonal Q, b = 0.999, 1,000,000 steps", ukf);
+
+  // The diagonal form keeps Q diagonal; the full form, on the same data, does not.
+  for (const bool diagonal_q : {true, false}) {
+    estimator::FilterConfig c = test::linearConfig();
+    c.adapt_measurement_noise = false;
+    c.diagonal_q = diagonal_q;
+    CmEkf filter(coupled, c);
+    simulate(filter, coupled, Vec5::Constant(1e-3), 7, 2000, 1);
+    const Mat5 q = filter.processNoise();
+    const double off_diagonal = (q - Mat5(q.diagonal().asDiagonal())).cwiseAbs().maxCoeff();
+    if (diagonal_q) {
+      EXPECT_EQ(off_diagonal, 0.0);
+    } else {
+      EXPECT_GT(off_diagonal, 0.0);
+    }
+    EXPECT_TRUE(test::isSymmetricPositiveDefinite(q));
+  }
+}
+
+// The EM form (MLP-UKF) recovers every Q diagonal where the measurements depend on every state
+// (seenModel: its Gq = Q H' S^-1 then has no zero row) and Q is held diagonal. Measured, 300,000
+// steps, mean of the last 150,000, 5,000-innovation window, Q/Q_true: 0.94-1.17 on every state
+// over seeds 3-8 (1,000,000 steps: 0.95-1.11). Held full, as eq 67 has it, it settles on a
+// correlated Q like CM's eq 55 (1.31 1.39 0.42 3.40 3.23 at 1,000,000 steps, seed 7; printed
+// here at 300,000). On this system the K-congruence updates do not settle (scratch runs, seeds
+// 3 and 7, 1,000,000 steps): diagonal CM at b = 0.999 ends 0.008-70x off, and the MLP-EKF's
+// measured states' Q ends 11-31x off with a 200-innovation window, 0.49-4.2x with 1,000, and at
+// its floor with 5,000 and 20,000. Which law converges depends on the system; none of the
+// three recovers Q on both.
+TEST(NoiseAdaptation,
+     EmRecoversEveryQDiagonalWhereTheMeasurementsSeeEveryStateWhenQIsHeldDiagonal) {
+  using MlpUkf5000 = estimator::Ukf<double, LinearModel, Mlp5000>;
+  const LinearModel<double> seen = seenModel();
+  const Vec5 diagonal = meanQ<MlpUkf5000>(seen, 300000, 150000, {0.997, true});
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(diagonal(i), 1.0, 0.2) << "MLP-UKF (EM), diagonal Q, Q(" << i << "," << i << ")";
+  }
+  const Vec5 full = meanQ<MlpUkf5000>(seen, 300000, 150000);
+  printQ("seen system, MLP-UKF (EM), diagonal Q", diagonal);
+  printQ("seen system, MLP-UKF (EM), full Q", full);
 }
 
 // Adapting both (techniques I-IV as the paper runs them): the innovation covariance is matched,

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""vse-eval's whole report (issue 3), one seed: every section is there, and the table that
-compares adapting both covariances with adapting one is consistent with the study's own tables:
-its "q" column (the default, which the study runs) is the summary's figure, and its "both" and
-"r" columns come from filters that adapt something else (they differ from "q").
+"""vse-eval's whole report (issue 3), one seed: every section is there, and the two tables that
+vary a setting (adapting both covariances or one; the adapted Q full or diagonal) agree with
+the study's own tables: the column of the default setting, which the study runs, is the
+summary's figure, and the other columns come from other filters (they differ from it).
 
   test_eval_report.py BUILD_DIR
 """
@@ -42,24 +42,39 @@ class EvalReport(unittest.TestCase):
 
     def test_every_section_is_there(self):
         for title in ("Matched truth", "Magic Formula truth", "Adapting one covariance",
-                      "Sensitivity", "Robustness"):
+                      "Adapted Q: full or diagonal", "Sensitivity", "Robustness"):
             self.assertIn("\n## " + title, self.text)
 
-    def test_one_covariance_table_agrees_with_the_study(self):
-        table = rows(section(self.text, "Adapting one covariance"))[1:]  # without the header
-        self.assertEqual(len(table), 2 * len(MANOEUVRES) * len(ADAPTIVE))
-        for mode, title in (("matched", "Matched truth"), ("Magic Formula", "Magic Formula truth")):
+    def check_variant_table(self, title, techniques, frictions, main, others):
+        """A table of study settings varied: one row per truth mode, manoeuvre, friction (the
+        matched truth at 0.8 only) and technique; the study's own setting (column `main` of each
+        "a / b / ..." cell) gives the summary's beta RMSE, and every other setting is another
+        filter, so some figure differs."""
+        table = rows(section(self.text, title))[1:]  # without the header
+        self.assertEqual(len(table), (1 + len(frictions)) * len(MANOEUVRES) * len(techniques))
+        for mode, heading in (("matched", "Matched truth"),
+                              ("Magic Formula", "Magic Formula truth")):
             summary = {}
-            for r in rows(section(self.text, title)):
-                if len(r) == 10 and r[1] == "0.8":
-                    summary[(r[0], r[2])] = float(r[3].split("±")[0])
+            for r in rows(section(self.text, heading)):
+                if len(r) == 10 and r[1] in ("0.8", "0.4"):
+                    summary[(r[0], r[1], r[2])] = float(r[3].split("±")[0])
             for r in (r for r in table if r[0] == mode):
-                # columns 3-5: beta RMSE, r RMSE and NEES, each "both / q / r"
-                cells = [[float(v) for v in r[c].split(" / ")] for c in (3, 4, 5)]
-                self.assertAlmostEqual(cells[0][1] / summary[(r[1], r[2])], 1.0, delta=0.01,
-                                       msg=r)
-                for other in (0, 2):  # both and r: another filter, so some figure differs
-                    self.assertTrue(any(c[other] != c[1] for c in cells), r)
+                self.assertIn(r[3], techniques)
+                # columns 4-7: beta RMSE, r RMSE, NEES and beta NEES, each "a / b / ..."
+                cells = [[float(v) for v in r[c].split(" / ")] for c in (4, 5, 6, 7)]
+                self.assertAlmostEqual(cells[0][main] / summary[(r[1], r[2], r[3])], 1.0,
+                                       delta=0.01, msg=r)
+                for other in others:
+                    self.assertTrue(any(c[other] != c[main] for c in cells), r)
+
+    def test_one_covariance_table_agrees_with_the_study(self):
+        # both / q / r at mu 0.8; q is the default
+        self.check_variant_table("Adapting one covariance", ADAPTIVE, ("0.8",), 1, (0, 2))
+
+    def test_q_form_table_agrees_with_the_study(self):
+        # full / diagonal at both frictions; full is the default
+        self.check_variant_table("Adapted Q: full or diagonal",
+                                 ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 0, (1,))
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ and the figures docs/estimator.md ("Identifiability") quotes still hold.
 - "test": one lag-0 direction is blind (Q(4,4) shares an innovation variance with Q(2,2)) and the
   random walks' Cramer-Rao bound at 30,000 steps is beyond the 20 % the issue asks.
 - "coupled": every direction is seen, and the bound is well inside 20 % at 300,000 steps.
+- "seen" (the coupled system with the random walks measured too): likewise.
 """
 import os
 import re
@@ -37,8 +38,17 @@ def cpp_matrix(source, name, rows, cols):
     return np.array(numbers(body)).reshape(rows, cols)
 
 
+def with_entries(matrix, source, name):
+    """`matrix` with the entries of the C++ table `name[][3] = {{row, column, value}, ...}` set."""
+    body = re.search(r"\b" + name + r"\[\]\[3\] = \{(.*?)\};", source, re.S).group(1)
+    out = matrix.copy()
+    for i, j, v in np.array(numbers(body)).reshape(-1, 3):
+        out[int(i), int(j)] = v
+    return out
+
+
 def analyse(system, steps):
-    ni.A, ni.Q_TRUE = ni.SYSTEMS[system]
+    ni.A, ni.Q_TRUE, ni.H = ni.SYSTEMS[system]
     singular_values = np.linalg.svd(ni.lag0_sensitivity(), compute_uv=False)
     return singular_values, ni.whittle_relative_sd(steps)
 
@@ -49,12 +59,14 @@ class MirrorsTheCppTests(unittest.TestCase):
         adaptation = read("tests/noise_adaptation_test.cpp")
         A = cpp_matrix(support, "A", 5, 5)
         np.testing.assert_array_equal(ni.SYSTEMS["test"][0], A)
-        np.testing.assert_array_equal(ni.H, cpp_matrix(support, "C", 3, 5))
-        coupled = A.copy()
-        block = re.search(r"couplings\[\]\[3\] = \{(.*?)\};", adaptation, re.S).group(1)
-        for i, j, v in np.array(numbers(block)).reshape(-1, 3):
-            coupled[int(i), int(j)] = v
+        C = cpp_matrix(support, "C", 3, 5)
+        np.testing.assert_array_equal(ni.SYSTEMS["test"][2], C)
+        np.testing.assert_array_equal(ni.SYSTEMS["coupled"][2], C)
+        coupled = with_entries(A, adaptation, "couplings")
         np.testing.assert_array_equal(ni.SYSTEMS["coupled"][0], coupled)
+        np.testing.assert_array_equal(ni.SYSTEMS["seen"][0], coupled)
+        np.testing.assert_array_equal(ni.SYSTEMS["seen"][2], with_entries(C, adaptation, "columns"))
+        np.testing.assert_array_equal(ni.SYSTEMS["seen"][1], np.full(5, 1e-3))
         true_q = re.search(r"kTrueQ\[5\] = \{(.*?)\}", adaptation).group(1)
         np.testing.assert_array_equal(ni.SYSTEMS["test"][1], numbers(true_q))
         self.assertIn("Vec5::Constant(1e-3)", adaptation)  # the coupled system's Q
@@ -75,6 +87,11 @@ class DocumentedFigures(unittest.TestCase):
 
     def test_the_coupled_system_shows_every_diagonal(self):
         sv, crb = analyse("coupled", 300000)
+        self.assertGreater(sv[4], 0.03)
+        self.assertTrue(np.all(crb < 0.05), crb)
+
+    def test_the_seen_system_shows_every_diagonal(self):
+        sv, crb = analyse("seen", 300000)
         self.assertGreater(sv[4], 0.03)
         self.assertTrue(np.all(crb < 0.05), crb)
 

@@ -18,32 +18,39 @@ Two figures, both with R known (the case the test asks of Q):
 Systems: "test" is test::LinearModel with Q = diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4), the one of
 the tests that recover R and the measured states' Q; "coupled" is the same model with the random
 walks driving all three measured states and the measured states coupled, Q = 1e-3 I, the one on
-which tests/noise_adaptation_test.cpp checks that MLP recovers every Q diagonal (its couplings
-had the largest smallest singular value of 300 random draws).
+which tests/noise_adaptation_test.cpp checks that MLP and diagonal CM recover every Q diagonal
+(its couplings had the largest smallest singular value of 300 random draws); "seen" is the
+coupled system with the random walks measured too (H's last two columns no longer zero, the best
+of 150 random draws), on which the EM form with a diagonal Q recovers every diagonal.
 
-Usage: /usr/bin/python3 tools/analysis/noise_identifiability.py [--system test|coupled] [--steps N]
+Usage: /usr/bin/python3 tools/analysis/noise_identifiability.py [--system test|coupled|seen]
+       [--steps N]
 """
 import argparse
 
 import numpy as np
 
-SYSTEMS = {
+MEASURED = np.hstack([np.eye(3), np.zeros((3, 2))])  # the three measured states
+COUPLED = np.array([[0.99, 0.05, 0.184, -0.297, 0.155],
+                    [-0.05, 0.98, 0.047, -0.299, 0.209],
+                    [-0.242, -0.087, 0.95, 0.212, 0.121],
+                    [0.0, 0.0, 0.0, 1.0, 0.0],
+                    [0.0, 0.0, 0.0, 0.0, 1.0]])
+SYSTEMS = {  # A, the true Q diagonal, H
     "test": (np.array([[0.99, 0.05, 0.0, 0.01, 0.0],
                        [-0.05, 0.98, 0.0, 0.0, 0.0],
                        [0.0, 0.0, 0.95, 0.0, 0.02],
                        [0.0, 0.0, 0.0, 1.0, 0.0],
                        [0.0, 0.0, 0.0, 0.0, 1.0]]),
-             np.array([1e-3, 1e-3, 1e-3, 1e-4, 1e-4])),
-    "coupled": (np.array([[0.99, 0.05, 0.184, -0.297, 0.155],
-                          [-0.05, 0.98, 0.047, -0.299, 0.209],
-                          [-0.242, -0.087, 0.95, 0.212, 0.121],
-                          [0.0, 0.0, 0.0, 1.0, 0.0],
-                          [0.0, 0.0, 0.0, 0.0, 1.0]]),
-                np.full(5, 1e-3)),
+             np.array([1e-3, 1e-3, 1e-3, 1e-4, 1e-4]), MEASURED),
+    "coupled": (COUPLED, np.full(5, 1e-3), MEASURED),
+    "seen": (COUPLED, np.full(5, 1e-3),
+             np.array([[1.0, 0.0, 0.0, 0.331, -0.437],
+                       [0.0, 1.0, 0.0, 0.325, -0.335],
+                       [0.0, 0.0, 1.0, -0.125, -0.183]])),
 }
-H = np.hstack([np.eye(3), np.zeros((3, 2))])
 R = np.diag([1e-2, 2e-2, 5e-3])
-A, Q_TRUE = SYSTEMS["test"]
+A, Q_TRUE, H = SYSTEMS["test"]
 
 
 def steady_prior_covariance(q, iterations=20000):
@@ -101,8 +108,8 @@ def main():
     parser.add_argument("--system", choices=sorted(SYSTEMS), default="test")
     parser.add_argument("--steps", type=int, default=30000)
     args = parser.parse_args()
-    global A, Q_TRUE
-    A, Q_TRUE = SYSTEMS[args.system]
+    global A, Q_TRUE, H
+    A, Q_TRUE, H = SYSTEMS[args.system]
     _, sv, vt = np.linalg.svd(lag0_sensitivity())
     print("lag-0 sensitivity dS/dlnQ, singular values:", " ".join(f"{s:.2e}" for s in sv))
     for k in (3, 4):

@@ -42,6 +42,9 @@ Options:
   --input-noise SD_DELTA,SD_AX  one-sigma noise of the input sensors, road-wheel angle rad and
                      ax m/s^2, counted as process noise (default: the preset's, 0.0001,0.1;
                      the paper preset's is 0,0, the inputs taken as exact)
+  --q-form full|diagonal  how cm, and mlp with ukf, adapt Q: full, a full matrix (the paper's
+                     form, the default), or diagonal, Q held diagonal, as mlp with ekf always
+                     holds it (docs/estimator.md)
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
@@ -62,6 +65,7 @@ struct Options {
   bool paper_preset = false;
   std::string adapted_noise;                         // empty: the preset's
   std::optional<std::array<double, 2>> input_noise;  // empty: the preset's
+  bool diagonal_q = false;
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -90,7 +94,7 @@ int parseArgs(int argc, char** argv, Options& o) {
       o.quiet = true;
     } else if (a == "--input" || a == "--output" || a == "--filter" || a == "--adapt" ||
                a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt" ||
-               a == "--adapt-noise" || a == "--input-noise") {
+               a == "--adapt-noise" || a == "--input-noise" || a == "--q-form") {
       if (!value(v)) return fail(a + " needs a value (see --help)");
       if (a == "--input") {
         o.input = v;
@@ -127,6 +131,9 @@ int parseArgs(int argc, char** argv, Options& o) {
           return fail(std::string("--input-noise must be ") + vse::estimator::kInputNoiseForm +
                       ", not '" + v + "'");
         o.input_noise = sd;
+      } else if (a == "--q-form") {
+        if (v != "full" && v != "diagonal") return fail("--q-form must be full or diagonal");
+        o.diagonal_q = v == "diagonal";
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");
         o.single_precision = (v == "float");
@@ -168,6 +175,16 @@ void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& 
   }
 }
 
+// What the summary says of Q's form: the fixed techniques adapt nothing, the MLP-EKF always
+// holds Q diagonal, CM and the MLP-UKF as configured.
+const char* qForm(vse::estimator::Technique t, const vse::estimator::FilterConfig& config) {
+  using vse::estimator::AdaptKind;
+  if (t.adapt == AdaptKind::kNone || !config.adapt_process_noise) return "";
+  const bool diagonal = config.diagonal_q || (t.adapt == AdaptKind::kMlp &&
+                                              t.filter == vse::estimator::FilterKind::kEkf);
+  return diagonal ? ", Q diagonal" : ", Q full";
+}
+
 void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
                   const vse::tools::SensorLog& log, double dt,
                   const std::vector<vse::tools::EstimateRow>& rows) {
@@ -189,9 +206,11 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
     }
   }
   std::fprintf(stderr,
-               "vse-estimate: %s (%s, preset %s, adapts %s, input noise %s), %zu rows, dt %.4f s\n",
+               "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s), %zu rows, dt %.4f "
+               "s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
                o.paper_preset ? "paper" : "default", o.adapted_noise.c_str(),
+               qForm(o.technique, config),
                vse::estimator::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
@@ -219,6 +238,7 @@ int main(int argc, char** argv) {
   if (o.adapted_noise.empty()) o.adapted_noise = vse::estimator::adaptedNoise(config);
   vse::estimator::setAdaptedNoise(o.adapted_noise, config);
   if (o.input_noise) config.input_noise = *o.input_noise;
+  config.diagonal_q = o.diagonal_q;
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);

@@ -214,60 +214,109 @@ void writeTables(std::ostream& md, const Results& res, int mode, int seeds) {
      << ", fixed-noise UKF: " << sci(mean_rmse[3]) << ".\n";
 }
 
+// A study setting varied: each of `configs` (labelled `labels`) runs the techniques `include`
+// picks over the study's scenarios at the given frictions (the first only with the matched
+// truth, which has no friction limit); configs[main] is the study's own,
+// whose figures come from `res`. One row per truth mode, manoeuvre, friction and technique, each
+// cell "a / b / ..." over the variants, means over the seeds.
+struct Variants {
+  std::vector<std::string> labels;
+  std::vector<estimator::FilterConfig> configs;
+  std::size_t main;
+  std::vector<double> frictions;
+  bool (*include)(Technique);
+};
+
+void writeVariantRows(std::ostream& md, const Results& res, int seeds,
+                      const model::VehicleParams& car, const Variants& v) {
+  std::string names;
+  for (const std::string& l : v.labels) names += (names.empty() ? "" : " / ") + l;
+  md << "| truth | manoeuvre | μ | technique | β RMSE " << names << " (rad) | r RMSE " << names
+     << " (rad/s) | NEES " << names << " | β NEES " << names << " |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  const std::size_t n = v.configs.size();
+  for (int mode = 0; mode < 2; ++mode) {
+    const auto truth_mode =
+        mode == 0 ? tools::TruthMode::kMatched : tools::TruthMode::kMagicFormula;
+    for (int m = 0; m < 5; ++m) {
+      for (double mu : v.frictions) {
+        const int f = mu == kFrictions[0] ? 0 : 1;
+        if (mode == 0 && f == 1) continue;  // the matched truth has no friction limit
+        std::vector<Scenario> scenarios;
+        for (int k = 0; k < seeds; ++k) {
+          scenarios.push_back(simulateScenario(kManeuvers[m], mu, truth_mode,
+                                               static_cast<std::uint64_t>(k + 1), car));
+        }
+        for (int t = 0; t < 6; ++t) {
+          if (!v.include(kTechniques[t])) continue;
+          std::vector<std::array<double, 4>> sums(n);  // beta, r, NEES, beta NEES
+          for (int k = 0; k < seeds; ++k) {
+            const auto seed = static_cast<std::size_t>(k);
+            for (std::size_t c = 0; c < n; ++c) {
+              const RunMetrics run = c == v.main
+                                         ? res[mode][m][f][t][seed]
+                                         : evaluate(scenarios[seed], kTechniques[t], v.configs[c]);
+              const double metrics[4] = {run.beta_rmse, run.r_rmse, run.nees, run.beta_nees};
+              for (std::size_t i = 0; i < 4; ++i) sums[c][i] += metrics[i] / seeds;
+            }
+          }
+          md << "| " << (mode == 0 ? "matched" : "Magic Formula") << " | " << kManeuvers[m] << " | "
+             << mu << " | " << kTechniques[t].name();
+          for (std::size_t i = 0; i < 4; ++i) {
+            md << " |";
+            for (std::size_t c = 0; c < n; ++c) {
+              char out[32];
+              std::snprintf(out, sizeof out, i < 2 ? " %.2e" : " %.3g", sums[c][i]);
+              md << (c ? " /" : "") << out;
+            }
+          }
+          md << " |\n";
+        }
+      }
+    }
+  }
+}
+
 // Adapting one covariance or both: lag-0 innovation statistics cannot tell Q from R
 // (docs/estimator.md, identifiability), so the adaptive techniques run adapting both (the
-// paper's form), Q only (R held at R0) and R only (Q held at Q0), at mu 0.8; the column of the
-// study's own choice (`main`) comes from the tables above. Means over the seeds.
+// paper's form), Q only (R held at R0) and R only (Q held at Q0), at mu 0.8.
 void writeOneCovarianceTable(std::ostream& md, const Results& res, int seeds,
                              const model::VehicleParams& car, const estimator::FilterConfig& study,
                              const std::string& main_choice) {
-  static const char* const kChoices[3] = {"both", "q", "r"};
-  estimator::FilterConfig variants[3] = {study, study, study};
-  for (int v = 0; v < 3; ++v) estimator::setAdaptedNoise(kChoices[v], variants[v]);
+  Variants v{{"both", "q", "r"}, {study, study, study}, 0, {kFrictions[0]}, [](Technique t) {
+               return t.adapt != estimator::AdaptKind::kNone;
+             }};
+  for (std::size_t c = 0; c < 3; ++c) {
+    estimator::setAdaptedNoise(v.labels[c], v.configs[c]);
+    if (v.labels[c] == main_choice) v.main = c;
+  }
   md << "\n## Adapting one covariance\n\n"
      << "Lag-0 innovation statistics cannot separate Q from R (docs/estimator.md), so the adaptive "
         "techniques run adapting both (`both`, the paper's form), Q only with R held at R0 (`q`: "
         "R from the sensors' data sheets, the default) and R only with Q held at Q0 (`r`); `"
      << main_choice << "` is the tables above. μ = 0.8, mean over the " << seeds
-     << " seeds (`vse-eval --adapt-noise both|q|r` gives the full tables).\n\n"
-     << "| truth | manoeuvre | technique | β RMSE both / q / r (rad) | r RMSE both / q / r "
-        "(rad/s) | NEES both / q / r |\n"
-     << "|---|---|---|---|---|---|\n";
-  const auto three = [](double a, double b, double c, bool g) {
-    char out[96];
-    std::snprintf(out, sizeof out, g ? "%.3g / %.3g / %.3g" : "%.2e / %.2e / %.2e", a, b, c);
-    return std::string(out);
-  };
-  for (int mode = 0; mode < 2; ++mode) {
-    const auto truth_mode =
-        mode == 0 ? tools::TruthMode::kMatched : tools::TruthMode::kMagicFormula;
-    for (int m = 0; m < 5; ++m) {
-      std::vector<Scenario> scenarios;
-      for (int k = 0; k < seeds; ++k) {
-        scenarios.push_back(simulateScenario(kManeuvers[m], kFrictions[0], truth_mode,
-                                             static_cast<std::uint64_t>(k + 1), car));
-      }
-      for (int t = 0; t < 6; ++t) {
-        if (kTechniques[t].adapt == estimator::AdaptKind::kNone) continue;
-        double sums[3][3] = {};  // [both, q, r][beta, r, nees]
-        for (int k = 0; k < seeds; ++k) {
-          const auto seed = static_cast<std::size_t>(k);
-          for (int v = 0; v < 3; ++v) {
-            const RunMetrics run = main_choice == kChoices[v]
-                                       ? res[mode][m][0][t][seed]
-                                       : evaluate(scenarios[seed], kTechniques[t], variants[v]);
-            sums[v][0] += run.beta_rmse / seeds;
-            sums[v][1] += run.r_rmse / seeds;
-            sums[v][2] += run.nees / seeds;
-          }
-        }
-        md << "| " << (mode == 0 ? "matched" : "Magic Formula") << " | " << kManeuvers[m] << " | "
-           << kTechniques[t].name() << " | " << three(sums[0][0], sums[1][0], sums[2][0], false)
-           << " | " << three(sums[0][1], sums[1][1], sums[2][1], false) << " | "
-           << three(sums[0][2], sums[1][2], sums[2][2], true) << " |\n";
-      }
-    }
-  }
+     << " seeds (`vse-eval --adapt-noise both|q|r` gives the full tables).\n\n";
+  writeVariantRows(md, res, seeds, car, v);
+}
+
+// The adapted Q as a full matrix (the study's) or held diagonal (FilterConfig::diagonal_q), for
+// the techniques that option changes.
+void writeQFormTable(std::ostream& md, const Results& res, int seeds,
+                     const model::VehicleParams& car, const estimator::FilterConfig& study) {
+  Variants v{
+      {"full", "diagonal"}, {study, study}, 0, {kFrictions[0], kFrictions[1]}, [](Technique t) {
+        return t.adapt == estimator::AdaptKind::kCm ||
+               (t.adapt == estimator::AdaptKind::kMlp && t.filter == FilterKind::kUkf);
+      }};
+  v.configs[1].diagonal_q = true;
+  md << "\n## Adapted Q: full or diagonal\n\n"
+     << "CM (eq 55) and the MLP-UKF's EM form (eq 67) adapt Q as a full matrix (`full`, the "
+        "paper's form and the default, the tables above) or on its diagonal only (`diagonal`, "
+        "FilterConfig::diagonal_q, `vse-estimate --q-form`), as the MLP-EKF always does. Only the "
+        "diagonal forms recover a constant diagonal Q on a synthetic system (docs/estimator.md, "
+        "identifiability). Mean over the "
+     << seeds << " seeds.\n\n";
+  writeVariantRows(md, res, seeds, car, v);
 }
 
 void writeSeries(const std::string& dir, const char* mode, const char* maneuver, double mu,
@@ -431,6 +480,7 @@ int main(int argc, char** argv) {
     writeTables(md, res, mode, seeds);
   }
   writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
+  writeQFormTable(md, res, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
   // the RMS over the run of the MLP-RAEKF's estimate.

@@ -63,6 +63,13 @@ struct FilterConfig {
   // Zero switches a term off; the paper treats the inputs as exact (paperConfig).
   std::array<double, 2> input_noise = {1e-4, 0.1};
   double cm_forgetting = 0.997;  // b of eq 53
+  // CM (eq 55) and the MLP-UKF's EM form (eq 67) adapt Q as a full matrix (the paper's form), or
+  // on its diagonal only, as the MLP-EKF always does. Full is the default: for CM, with the
+  // Magic Formula truth at mu 0.4, it is the more robust of the two (docs/results-commentary.md).
+  // The diagonal form is the one that recovers a constant diagonal Q
+  // (tests/noise_adaptation_test.cpp); the full one settles on a correlated Q that gives the
+  // same innovation covariance.
+  bool diagonal_q = false;
   // Q/R adaptation starts after this many steps since (re)start: the first innovations carry
   // the P0 transient (H P0 H' dwarfs R), and CM's d_0 = 1 would otherwise write it into R.
   int adaptation_start_steps = 100;

@@ -76,6 +76,7 @@ class FilterCore {
     }
     limits_.adapt_q = c.adapt_process_noise;
     limits_.adapt_r = c.adapt_measurement_noise;
+    limits_.q_diagonal = c.diagonal_q;
     gate_enabled_ = c.gate.enabled;
     max_rejections_ = c.gate.max_consecutive_rejections;
     adaptation_start_ = static_cast<std::uint32_t>(c.adaptation_start_steps);

@@ -26,7 +26,8 @@
 //   entry raised to its floor. The MLP-EKF's Q is adapted on its diagonal only (Q0 is diagonal),
 //   so it needs no fallback: floored, it is positive definite by construction, and the update
 //   stays a continuous function of the data (a switch to the diagonal amplified rounding). The
-//   MLP-UKF's EM-form Q falls back like R.
+//   MLP-UKF's EM-form Q falls back like R. CM's and the EM form's Q can be adapted on the
+//   diagonal in the same way (FilterConfig::diagonal_q), and then need no fallback either.
 // Then every diagonal is kept within NoiseBounds (linalg.hpp clampDiagonal).
 // Only rows that were fused take part: R entries of rows not fused this step keep their value.
 //
@@ -36,7 +37,10 @@
 // Q and R drift along a family of pairs that give the same S. Which one adapts is
 // FilterConfig::adapt_process_noise / adapt_measurement_noise. With Q known R is recovered; with
 // R known Q only in the directions the lag-0 statistics see, which leaves out unmeasured random
-// walks (tests/noise_adaptation_test.cpp, docs/estimator.md "Identifiability").
+// walks (tests/noise_adaptation_test.cpp, docs/estimator.md "Identifiability"). The full-matrix
+// Q of eq 55 has more unknowns than S has entries, and settles on a correlated Q that gives the
+// true S; held diagonal, Q has as many unknowns as the data can fix on a well-posed system, and
+// each update then recovers it where its own dynamics are stable (the test's two systems).
 #pragma once
 
 #include <Eigen/Core>
@@ -59,12 +63,14 @@ struct InnovationRecord {
   bool allFused() const { return mask == kAllRows<M>; }
 };
 
-// Bounds in the filter's internal (scaled) coordinates, and which of Q and R adapt.
+// Bounds in the filter's internal (scaled) coordinates, which of Q and R adapt, and whether Q is
+// held diagonal (CM and the EM form; the MLP-EKF always holds it so).
 template <typename T, int N, int M>
 struct NoiseLimits {
   T q_floor[N], q_ceiling[N], r_floor[M], r_ceiling[M];
   bool adapt_q = true;
   bool adapt_r = true;
+  bool q_diagonal = false;
 };
 
 // An adapted Q or R must pass Cholesky with every pivot at least this fraction of its diagonal
@@ -268,7 +274,13 @@ class CovarianceMatching {
       }
       R = r_new;
     }
-    if (lim.adapt_q) {
+    if (lim.adapt_q && lim.q_diagonal) {
+      // Eq 55 on Q's diagonal only, as the MLP-EKF's: Q stays diagonal (Q0 is), and once floored
+      // it is positive definite by construction.
+      const MatM step = d * diff;
+      detail::addDiagonalOfCongruence(Q, in.Kq, step);
+      detail::bound(Q, lim.q_floor, lim.q_ceiling, faults);
+    } else if (lim.adapt_q) {
       MatN q_new = Q;
       detail::addCongruence(q_new, d, in.Kq, diff);
       if (!detail::boundAndCheck(q_new, lim.q_floor, lim.q_ceiling, faults, true)) {
@@ -363,13 +375,14 @@ class MaximumLikelihoodWindow {
       }
       R = r_new;
     }
-    if (lim.adapt_q && in.Kr == nullptr) {
+    if (lim.adapt_q && (in.Kr == nullptr || lim.q_diagonal)) {
       // MLP-EKF (eq 64 as Q + K (Cv - S) K'): on Q's diagonal only. Q stays diagonal (Q0 is),
       // so once floored it is positive definite by construction and the update is a continuous
       // function of the data. The full candidate lost definiteness at many steps, and its
       // fallback to the diagonal was a switch that amplified last-bit rounding: float against
       // double on the golden input differed by 1.5e-2 rad/s in r (now 9e-7), and the aarch64
-      // build's double output by more than 1e-6 relative from x86's (now 2.5e-10).
+      // build's double output by more than 1e-6 relative from x86's (now 2.5e-10). The EM form
+      // (Kq = Gq) takes the same path when Q is held diagonal.
       detail::addDiagonalOfCongruence(Q, in.Kq, diff);
       detail::bound(Q, lim.q_floor, lim.q_ceiling, faults);
     } else if (lim.adapt_q) {
