@@ -216,9 +216,9 @@ void writeTables(std::ostream& md, const Results& res, int mode, int seeds) {
 
 // A study setting varied: each of `configs` (labelled `labels`) runs the techniques `include`
 // picks over the study's scenarios at the given frictions (the first only with the matched
-// truth, which has no friction limit); configs[main] is the study's own,
-// whose figures come from `res`. One row per truth mode, manoeuvre, friction and technique, each
-// cell "a / b / ..." over the variants, means over the seeds.
+// truth, which has no friction limit); configs[main] is the study's own, whose figures come
+// from `res`. One row per truth mode, manoeuvre, friction and technique, each cell "a / b / ..."
+// over the variants, means over the seeds.
 struct Variants {
   std::vector<std::string> labels;
   std::vector<estimator::FilterConfig> configs;
