@@ -265,7 +265,9 @@ TEST(NoiseAdaptation, CmRecoversEveryQDiagonalWhereTheInnovationsCarryThemWhenQI
 // 3 and 7, 1,000,000 steps): diagonal CM at b = 0.999 ends 0.008-70x off, and the MLP-EKF's
 // measured states' Q ends 11-31x off with a 200-innovation window, 0.49-4.2x with 1,000, and at
 // its floor with 5,000 and 20,000. Which law converges depends on the system; none of the
-// three recovers Q on both.
+// three recovers Q on both. The linearised mean dynamics at the truth say why
+// (noise_identifiability.py, rate eigenvalues): here CM's and the MLP-EKF's have a negative
+// one, -5.1e-5; on the coupled system the EM form's has two zeros.
 TEST(NoiseAdaptation,
      EmRecoversEveryQDiagonalWhereTheMeasurementsSeeEveryStateWhenQIsHeldDiagonal) {
   using MlpUkf5000 = estimator::Ukf<double, LinearModel, Mlp5000>;

@@ -9,6 +9,9 @@ and the figures docs/estimator.md ("Identifiability") quotes still hold.
   random walks' Cramer-Rao bound at 30,000 steps is beyond the 20 % the issue asks.
 - "coupled": every direction is seen, and the bound is well inside 20 % at 300,000 steps.
 - "seen" (the coupled system with the random walks measured too): likewise.
+- Which diagonal-Q law settles at the truth, as the C++ tests find: on "coupled" CM and the
+  MLP-EKF do and the EM form never moves two directions; on "seen" the EM form does and CM and
+  the MLP-EKF have a direction they run away along.
 """
 import os
 import re
@@ -53,6 +56,11 @@ def analyse(system, steps):
     return singular_values, ni.whittle_relative_sd(steps)
 
 
+def law_rates(system):
+    ni.A, ni.Q_TRUE, ni.H = ni.SYSTEMS[system]
+    return {law: np.sort(ev.real) for law, ev in ni.diagonal_law_rates().items()}
+
+
 class MirrorsTheCppTests(unittest.TestCase):
     def test_matrices(self):
         support = read("tests/test_support.hpp")
@@ -94,6 +102,14 @@ class DocumentedFigures(unittest.TestCase):
         sv, crb = analyse("seen", 300000)
         self.assertGreater(sv[4], 0.03)
         self.assertTrue(np.all(crb < 0.05), crb)
+
+    def test_which_diagonal_law_settles_where(self):
+        coupled, seen = law_rates("coupled"), law_rates("seen")
+        self.assertGreater(coupled["K"][0], 0.005)  # CM and the MLP-EKF settle
+        self.assertLess(np.max(np.abs(coupled["EM"][:2])), 1e-9)  # two directions never move
+        self.assertGreater(coupled["EM"][2], 1e-3)
+        self.assertLess(seen["K"][0], 0.0)  # a direction CM and the MLP-EKF run away along
+        self.assertGreater(seen["EM"][0], 0.0)  # the EM form settles
 
 
 if __name__ == "__main__":

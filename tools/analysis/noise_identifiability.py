@@ -3,7 +3,7 @@
 tests/noise_adaptation_test.cpp (test::LinearModel in tests/test_support.hpp; the matrices
 below mirror it, and the ctest noise_identifiability checks that they do).
 
-Two figures, both with R known (the case the test asks of Q):
+Three figures, all with R known (the case the test asks of Q):
 
 1. Lag-0 sensitivity. CM (eq 53-57) and MLP (eq 62-67) stop moving when the actual innovation
    covariance C equals the filter's S. At the true Q the filter is optimal, so C does not change
@@ -14,6 +14,13 @@ Two figures, both with R known (the case the test asks of Q):
 2. Whittle Cramer-Rao bound. The relative standard deviation of any unbiased estimate of each
    Q diagonal from N steps, using all the information in the measurements (every lag), not only
    the lag-0 statistics: the best any method could do.
+
+3. Whether each diagonal-Q law converges there. Near the truth the mean step of
+   q_i += g [W (C - S) W']_ii is -g sum_j [W dS/dq_j W']_ii dq_j, with W = K for CM (eq 55) and
+   the MLP-EKF (eq 64) and W = Gq = Q H' S^-1 for the EM form (eq 67), held diagonal. The
+   eigenvalues of that rate matrix (in log q, per unit gain g) say which law settles at the
+   truth: all positive, it does, at the rate of the smallest; a zero one is a direction it never
+   moves; a negative one is a direction it runs away along.
 
 Systems: "test" is test::LinearModel with Q = diag(1e-3, 1e-3, 1e-3, 1e-4, 1e-4), the one of
 the tests that recover R and the measured states' Q; "coupled" is the same model with the random
@@ -88,6 +95,27 @@ def lag0_sensitivity(h=1e-4):
     return J
 
 
+def diagonal_law_rates():
+    """Eigenvalues of the linearised mean dynamics of the diagonal-Q laws at the true Q, in
+    log q per unit gain (figure 3 above): {"K": CM and the MLP-EKF, "EM": the EM form}."""
+    P = steady_prior_covariance(Q_TRUE)
+    S_inv = np.linalg.inv(H @ P @ H.T + R)
+    weights = {"K": P @ H.T @ S_inv, "EM": np.diag(Q_TRUE) @ H.T @ S_inv}
+    h = 1e-4
+    dS = []  # dS/dq_j, by central difference
+    for j in range(5):
+        up, down = Q_TRUE.copy(), Q_TRUE.copy()
+        up[j] *= 1 + h
+        down[j] *= 1 - h
+        dP = steady_prior_covariance(up) - steady_prior_covariance(down)
+        dS.append(H @ dP @ H.T / (2 * h * Q_TRUE[j]))
+    rates = {}
+    for law, W in weights.items():
+        M = np.array([[W[i] @ dS[j] @ W[i] for j in range(5)] for i in range(5)])
+        rates[law] = np.linalg.eigvals(np.diag(1 / Q_TRUE) @ M @ np.diag(Q_TRUE))
+    return rates
+
+
 def whittle_relative_sd(steps, points=4000):
     """sqrt(diag(I^-1)) / q for the Q diagonals, I the Whittle Fisher information of N steps."""
     information = np.zeros((5, 5))
@@ -117,6 +145,10 @@ def main():
     sd = whittle_relative_sd(args.steps)
     print(f"Cramer-Rao bound, {args.steps} steps, sd(Q_ii)/Q_ii:",
           " ".join(f"{s:.3f}" for s in sd))
+    for law, ev in diagonal_law_rates().items():
+        print(f"diagonal-Q law {'CM, MLP-EKF' if law == 'K' else 'EM form'}, rate eigenvalues:",
+              " ".join(f"{v.real:+.2e}{v.imag:+.1e}j" if v.imag else f"{v.real:+.2e}"
+                       for v in sorted(ev, key=lambda v: v.real)))
 
 
 if __name__ == "__main__":
