@@ -84,15 +84,19 @@ def normalised_innovation_covariance(q):
 
 
 
-def lag0_sensitivity(h=1e-4):
-    J = np.zeros((6, 5))
+def log_derivatives(f, h=1e-4):
+    """df/dln q_i at the true Q, i = 0..4, by central difference."""
+    out = []
     for i in range(5):
         up, down = Q_TRUE.copy(), Q_TRUE.copy()
         up[i] *= 1 + h
         down[i] *= 1 - h
-        J[:, i] = (normalised_innovation_covariance(up) -
-                   normalised_innovation_covariance(down)) / (2 * h)
-    return J
+        out.append((f(up) - f(down)) / (2 * h))
+    return out
+
+
+def lag0_sensitivity():
+    return np.column_stack(log_derivatives(normalised_innovation_covariance))
 
 
 def diagonal_law_rates():
@@ -101,14 +105,7 @@ def diagonal_law_rates():
     P = steady_prior_covariance(Q_TRUE)
     S_inv = np.linalg.inv(H @ P @ H.T + R)
     weights = {"K": P @ H.T @ S_inv, "EM": np.diag(Q_TRUE) @ H.T @ S_inv}
-    h = 1e-4
-    dS = []  # dS/dq_j, by central difference
-    for j in range(5):
-        up, down = Q_TRUE.copy(), Q_TRUE.copy()
-        up[j] *= 1 + h
-        down[j] *= 1 - h
-        dP = steady_prior_covariance(up) - steady_prior_covariance(down)
-        dS.append(H @ dP @ H.T / (2 * h * Q_TRUE[j]))
+    dS = [d / q for d, q in zip(log_derivatives(innovation_covariance), Q_TRUE)]  # dS/dq_j
     rates = {}
     for law, W in weights.items():
         M = np.array([[W[i] @ dS[j] @ W[i] for j in range(5)] for i in range(5)])
