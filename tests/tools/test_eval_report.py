@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""vse-eval's whole report (issue 3), one seed: every section is there, and the two tables that
+"""vse-eval's whole report (issue 3), one seed: every section is there; the two tables that
 vary a setting (adapting both covariances or one; the adapted Q full or diagonal) agree with
 the study's own tables: the column of the default setting, which the study runs, is the
-summary's figure, and the other columns come from other filters (they differ from it).
+summary's figure, and the other columns come from other filters (they differ from it); and the
+noise-exact EKF's table agrees with the study and beats the default fixed EKF.
 
   test_eval_report.py BUILD_DIR
 """
@@ -42,7 +43,8 @@ class EvalReport(unittest.TestCase):
 
     def test_every_section_is_there(self):
         for title in ("Matched truth", "Magic Formula truth", "Adapting one covariance",
-                      "Adapted Q: full or diagonal", "Sensitivity", "Robustness"):
+                      "Adapted Q: full or diagonal", "Against a filter that knows the noise",
+                      "Sensitivity", "Robustness"):
             self.assertIn("\n## " + title, self.text)
 
     def check_variant_table(self, title, techniques, frictions, main, others):
@@ -75,6 +77,32 @@ class EvalReport(unittest.TestCase):
         # full / diagonal at both frictions; full is the default
         self.check_variant_table("Adapted Q: full or diagonal",
                                  ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 0, (1,))
+
+    def test_noise_exact_table_agrees_with_the_study(self):
+        """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE
+        over the force-Q grid, the MLP-RAEKF's (the study's figure), and its ratios to the best
+        of the grid. Knowing the noise must beat the default tunables over the whole run: the
+        best noise-exact beta and r RMSE are below the MLP-RAEKF's, and r below the study's fixed
+        EKF's, on every manoeuvre."""
+        summary = {}
+        for r in rows(section(self.text, "Matched truth")):
+            if len(r) == 10 and r[1] == "0.8":
+                summary[(r[0], r[2])] = (float(r[3].split("±")[0]), float(r[4].split("±")[0]))
+        table = rows(section(self.text, "Against a filter that knows the noise"))[1:]
+        self.assertEqual([r[0] for r in table], list(MANOEUVRES))
+        for r in table:
+            grid = [[float(v) for v in r[c].split(" / ")] for c in (1, 2)]
+            mlp = [float(v) for v in r[3].split(" / ")]
+            ratios = [float(v) for v in r[4].split(" / ")]
+            self.assertEqual([len(g) for g in grid], [5, 5], r)
+            for i in range(2):
+                self.assertAlmostEqual(mlp[i] / summary[(r[0], "MLP-RAEKF")][i], 1.0, delta=0.01,
+                                       msg=r)
+                self.assertAlmostEqual(ratios[i] / (mlp[i] / min(grid[i])), 1.0, delta=0.01,
+                                       msg=r)
+            self.assertGreater(min(ratios), 1.0, r)
+            self.assertLess(min(grid[1]), summary[(r[0], "EKF")][1], r)
+            self.assertEqual(len(r[5].split(" / ")), 2, r)
 
 
 if __name__ == "__main__":

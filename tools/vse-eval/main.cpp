@@ -2,6 +2,7 @@
 // both truth modes, runs the six techniques over K seeds, and writes docs/results.md (tables in
 // the paper's layout, summaries, consistency, sensitivity, robustness, computational load) and
 // the time series the plots are drawn from. See --help.
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -319,6 +320,93 @@ void writeQFormTable(std::ostream& md, const Results& res, int seeds,
   writeVariantRows(md, res, seeds, car, v);
 }
 
+// The matched truth's noise is known exactly: the truth adds none of its own, so the only process
+// noise is the input sensors' (which the input-noise term carries), and the sensors' sigmas are
+// the simulator's. A fixed EKF given exactly that (Q of Vx, Vy and r zero, R the simulated
+// variances, the input-noise term at the simulated sigmas) is as good as a filter on this model
+// can be expected to be, but for the forces: the truth's follow the ax profile's steps, which no
+// random walk matches, so their Q, the one free choice, is scanned.
+constexpr double kForceQGrid[] = {1e3, 3e3, 1e4, 3e4, 1e5};  // N^2 a step
+constexpr std::size_t kForceQs = std::size(kForceQGrid);
+// From here on the adaptive techniques have started (adaptation_start_steps, 1 s at 100 Hz) and
+// the MLP window (50 innovations) has filled.
+constexpr double kSettledFrom = 2.0;  // s
+
+estimator::FilterConfig noiseExactConfig(estimator::FilterConfig c, double force_q) {
+  const tools::SensorNoise noise = tools::SimulationConfig{}.noise;
+  c.q0 = {0.0, 0.0, 0.0, force_q, force_q};
+  c.r0 = {noise.vx * noise.vx, noise.r * noise.r, noise.ay * noise.ay};
+  c.input_noise = {noise.delta, noise.ax};
+  return c;
+}
+
+// RMSE of beta and r over the whole run and from kSettledFrom on.
+std::array<double, 4> wholeAndSettled(const RunMetrics& run, const Scenario& s) {
+  std::size_t first = 0;
+  while (first < s.t.size() && s.t[first] < kSettledFrom) ++first;
+  auto tail = [first](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(first), v.end());
+  };
+  return {run.beta_rmse, run.r_rmse, tools::rmse(tail(run.beta), tail(s.beta_true)),
+          tools::rmse(tail(run.r), tail(s.r_true))};
+}
+
+void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParams& car,
+                          const estimator::FilterConfig& study) {
+  std::string grid;
+  for (double q : kForceQGrid) {
+    char b[16];
+    std::snprintf(b, sizeof b, "%.0e", q);
+    grid += (grid.empty() ? "" : " / ") + std::string(b);
+  }
+  md << "\n## Against a filter that knows the noise\n\n"
+     << "Matched truth, where the noise is known exactly. A fixed EKF given it (Q of Vx, Vy and r "
+        "zero, since the truth adds no process noise but the input sensors', which the "
+        "input-noise term carries; R the simulated sensor variances) is as good as a filter on "
+        "this model can be expected to be, but for one free choice: the forces' Q, since the "
+        "truth's forces follow the ax profile's steps, which no random walk matches. It is "
+        "scanned over "
+     << grid
+     << " N^2 a step. The MLP-RAEKF is the study's (default tunables); its ratios are to "
+        "the best of the scan (for β and for r separately), over the whole run and from "
+     << kSettledFrom
+     << " s on, once its adaptation has started and its window has filled. Mean over the " << seeds
+     << " seeds.\n\n"
+     << "| manoeuvre | noise-exact EKF β RMSE, force Q " << grid
+     << " (rad) | noise-exact EKF r RMSE, same (rad/s) | MLP-RAEKF β / r | MLP-RAEKF over the "
+        "best noise-exact, β / r | the same from "
+     << kSettledFrom << " s on |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (int m = 0; m < 5; ++m) {
+    // sums[c][i]: configuration c (the grid, then the MLP-RAEKF), metric i of wholeAndSettled
+    std::vector<std::array<double, 4>> sums(kForceQs + 1);
+    for (int k = 0; k < seeds; ++k) {
+      const Scenario s = simulateScenario(kManeuvers[m], kFrictions[0], tools::TruthMode::kMatched,
+                                          static_cast<std::uint64_t>(k + 1), car);
+      for (std::size_t c = 0; c <= kForceQs; ++c) {
+        const RunMetrics run =
+            c < kForceQs ? evaluate(s, kTechniques[0], noiseExactConfig(study, kForceQGrid[c]))
+                         : evaluate(s, kTechniques[2], study);
+        const std::array<double, 4> x = wholeAndSettled(run, s);
+        for (std::size_t i = 0; i < 4; ++i) sums[c][i] += x[i] / seeds;
+      }
+    }
+    std::string cells[2];
+    std::size_t best[2] = {0, 0};
+    for (std::size_t c = 0; c < kForceQs; ++c) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        cells[i] += (c ? " / " : "") + sci(sums[c][i]);
+        if (sums[c][i] < sums[best[i]][i]) best[i] = c;
+      }
+    }
+    const std::array<double, 4>& mlp = sums[kForceQs];
+    md << "| " << kManeuvers[m] << " | " << cells[0] << " | " << cells[1] << " | " << sci(mlp[0])
+       << " / " << sci(mlp[1]) << " | " << fixed(mlp[0] / sums[best[0]][0], 2) << " / "
+       << fixed(mlp[1] / sums[best[1]][1], 2) << " | " << fixed(mlp[2] / sums[best[0]][2], 2)
+       << " / " << fixed(mlp[3] / sums[best[1]][3], 2) << " |\n";
+  }
+}
+
 void writeSeries(const std::string& dir, const char* mode, const char* maneuver, double mu,
                  const Scenario& s, const std::vector<const RunMetrics*>& runs) {
   char name[256];
@@ -481,6 +569,7 @@ int main(int argc, char** argv) {
   }
   writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
   writeQFormTable(md, res, seeds, car, config);
+  writeNoiseExactTable(md, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
   // the RMS over the run of the MLP-RAEKF's estimate.
