@@ -94,6 +94,11 @@ add_test(NAME cli_input_noise_reaches_the_filter
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
     -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 "-DSUMMARY=input noise @VALUE@)"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+# A fixed technique's summary says it adapts nothing (and names no Q form).
+add_test(NAME cli_fixed_technique_adapts_nothing
+  COMMAND ${estimate} --adapt none --output /dev/null ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+set_tests_properties(cli_fixed_technique_adapts_nothing PROPERTIES
+  PASS_REGULAR_EXPRESSION "EKF \\(double, preset default, adapts nothing, input noise")
 add_test(NAME cli_bad_q_form COMMAND ${estimate} --q-form upper ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
 set_tests_properties(cli_bad_q_form PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_q_form_reaches_the_filter
@@ -170,6 +175,13 @@ firmware_rejects(bad_adapt_noise "--adapt-noise all" "--adapt-noise must be")
 foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
   firmware_rejects(bad_input_noise_${bad} "--input-noise ${bad}" "--input-noise must be")
 endforeach()
+firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
+add_test(NAME firmware_q_form_reaches_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique CM-RAEKF"
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
+    -DOPTION=--q-form -DDEFAULT=full -DOTHER=diagonal -DSUMMARY=q_form=@VALUE@
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
 add_test(NAME firmware_input_noise_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
     "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"

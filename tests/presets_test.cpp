@@ -1,7 +1,8 @@
 // The paper's tunables (x0 with 50 kN force guesses, Q0 = R0 = 0.64 I, UKF alpha 0.005) against
 // the default preset, on the committed example log: both run finite; the default is more
 // accurate, and the paper preset's R0 (0.8 rad/s sigma on a yaw-rate sensor good to 3e-3) shows
-// as a NIS far below its expected 3.
+// as a NIS far below its expected 3. And the command-line words for the Q form: what each
+// technique reports it adapts.
 #include <gtest/gtest.h>
 
 #include "metrics.hpp"
@@ -35,6 +36,28 @@ TEST(Presets, DefaultBeatsThePapersTunablesOnTheExampleLog) {
     EXPECT_LT(beta_default, beta_paper) << t.name();
     EXPECT_LT(nis_paper, 0.1) << t.name() << ": R0 = 0.64 I overstates the sensor noise";
     for (const auto& e : p) ASSERT_TRUE(std::isfinite(e.beta));
+  }
+}
+
+TEST(Presets, EachTechniqueReportsTheFormOfTheQItAdapts) {
+  using estimator::AdaptKind;
+  using estimator::FilterKind;
+  estimator::FilterConfig c = estimator::defaultConfig();
+  EXPECT_FALSE(estimator::setQForm("upper", c));
+  EXPECT_FALSE(c.diagonal_q);
+  for (const char* form : {"full", "diagonal"}) {
+    ASSERT_TRUE(estimator::setQForm(form, c));
+    EXPECT_EQ(c.diagonal_q, std::string_view(form) == "diagonal");
+    for (const estimator::Technique t : estimator::kAllTechniques) {
+      const std::string_view expected = t.adapt == AdaptKind::kNone ? "none"
+                                        : t.adapt == AdaptKind::kMlp && t.filter == FilterKind::kEkf
+                                            ? "diagonal"  // the MLP-EKF's Q is always diagonal
+                                            : form;
+      EXPECT_EQ(estimator::adaptedQForm(t, c), expected) << t.name() << " " << form;
+      estimator::FilterConfig r_only = c;
+      ASSERT_TRUE(estimator::setAdaptedNoise("r", r_only));
+      EXPECT_STREQ(estimator::adaptedQForm(t, r_only), "none") << t.name();
+    }
   }
 }
 

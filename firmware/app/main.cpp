@@ -48,6 +48,8 @@ Options:
   --input-noise SD_DELTA,SD_AX  one-sigma noise of the steering angle (rad, road wheel) and
                        ax (m/s^2) sensors, counted as process noise (default: 0.0001,0.1;
                        0,0 takes the inputs as exact)
+  --q-form full|diagonal  how CM-RAEKF, CM-RAUKF and MLP-RAUKF adapt Q: full, a full matrix
+                       (the paper's form, the default), or diagonal, as MLP-RAEKF always does
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
                        vehicle's parameters (docs/vehicle-profile.md; default: vse's own
                        protocol on the paper's car, firmware/profiles/vse.profile)
@@ -74,6 +76,7 @@ struct Options {
   vse::estimator::Technique technique{};
   std::string adapt_noise;                           // empty: the default tunables'
   std::optional<std::array<double, 2>> input_noise;  // empty: the default tunables'
+  std::string q_form = "full";
   std::string vehicle;
   std::string profile;
   bool all_ids = false;
@@ -118,8 +121,8 @@ int parseArgs(int argc, char** argv, Options& o) {
       }
     } else if (a == "--interface" || a == "--replay" || a == "--replay-interface" ||
                a == "--output" || a == "--period" || a == "--step-on" || a == "--technique" ||
-               a == "--adapt-noise" || a == "--input-noise" || a == "--vehicle" ||
-               a == "--profile") {
+               a == "--adapt-noise" || a == "--input-noise" || a == "--q-form" ||
+               a == "--vehicle" || a == "--profile") {
       if (!has_value) return fail(a + " needs a value (see --help)");
       const std::string v = next();
       if (a == "--interface") {
@@ -161,6 +164,12 @@ int parseArgs(int argc, char** argv, Options& o) {
                       ", not '" + v + "'");
         }
         o.input_noise = sd;
+      } else if (a == "--q-form") {
+        vse::estimator::FilterConfig check;
+        if (!vse::estimator::setQForm(v, check)) {
+          return fail("--q-form must be full or diagonal, not '" + v + "'");
+        }
+        o.q_form = v;
       } else if (a == "--technique") {
         if (!parseTechnique(v, o.technique)) {
           return fail("unknown technique '" + v +
@@ -245,11 +254,12 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     if (o.quiet) return;
     printCounters(loop, bus.status());
     const std::string_view technique = o.technique.name();
-    std::fprintf(stderr, "technique=%.*s adapt_noise=%s input_noise=%s\n",
+    std::fprintf(stderr, "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s\n",
                  static_cast<int>(technique.size()), technique.data(),
                  o.technique.adapt == vse::estimator::AdaptKind::kNone
                      ? "none"
                      : vse::estimator::adaptedNoise(filter_config),
+                 vse::estimator::adaptedQForm(o.technique, filter_config),
                  vse::estimator::formatInputNoise(filter_config.input_noise).c_str());
   });
 }
@@ -263,6 +273,7 @@ int main(int argc, char** argv) {
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
   if (!o.adapt_noise.empty()) vse::estimator::setAdaptedNoise(o.adapt_noise, filter_config);
   if (o.input_noise) filter_config.input_noise = *o.input_noise;
+  vse::estimator::setQForm(o.q_form, filter_config);
   vse::app::LoopConfig loop_config;
   vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   // Lives for the whole run: the protocol points into it.

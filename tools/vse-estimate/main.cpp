@@ -65,7 +65,7 @@ struct Options {
   bool paper_preset = false;
   std::string adapted_noise;                         // empty: the preset's
   std::optional<std::array<double, 2>> input_noise;  // empty: the preset's
-  bool diagonal_q = false;
+  std::string q_form = "full";
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -132,8 +132,9 @@ int parseArgs(int argc, char** argv, Options& o) {
                       ", not '" + v + "'");
         o.input_noise = sd;
       } else if (a == "--q-form") {
-        if (v != "full" && v != "diagonal") return fail("--q-form must be full or diagonal");
-        o.diagonal_q = v == "diagonal";
+        vse::estimator::FilterConfig check;
+        if (!vse::estimator::setQForm(v, check)) return fail("--q-form must be full or diagonal");
+        o.q_form = v;
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");
         o.single_precision = (v == "float");
@@ -175,16 +176,6 @@ void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& 
   }
 }
 
-// What the summary says of Q's form: the fixed techniques adapt nothing, the MLP-EKF always
-// holds Q diagonal, CM and the MLP-UKF as configured.
-const char* qForm(vse::estimator::Technique t, const vse::estimator::FilterConfig& config) {
-  using vse::estimator::AdaptKind;
-  if (t.adapt == AdaptKind::kNone || !config.adapt_process_noise) return "";
-  const bool diagonal = config.diagonal_q || (t.adapt == AdaptKind::kMlp &&
-                                              t.filter == vse::estimator::FilterKind::kEkf);
-  return diagonal ? ", Q diagonal" : ", Q full";
-}
-
 void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
                   const vse::tools::SensorLog& log, double dt,
                   const std::vector<vse::tools::EstimateRow>& rows) {
@@ -205,13 +196,17 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
       if (e.nis > max_nis) max_nis = e.nis;
     }
   }
+  // The fixed techniques adapt nothing, so their summary names no Q form.
+  const bool fixed = o.technique.adapt == vse::estimator::AdaptKind::kNone;
+  const std::string q_form = vse::estimator::adaptedQForm(o.technique, config);
+  const std::string q_form_text = q_form == "none" ? "" : ", Q " + q_form;
   std::fprintf(stderr,
                "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s), %zu rows, dt %.4f "
                "s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
-               o.paper_preset ? "paper" : "default", o.adapted_noise.c_str(),
-               qForm(o.technique, config),
-               vse::estimator::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
+               o.paper_preset ? "paper" : "default", fixed ? "nothing" : o.adapted_noise.c_str(),
+               q_form_text.c_str(), vse::estimator::formatInputNoise(config.input_noise).c_str(),
+               rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);
@@ -238,7 +233,7 @@ int main(int argc, char** argv) {
   if (o.adapted_noise.empty()) o.adapted_noise = vse::estimator::adaptedNoise(config);
   vse::estimator::setAdaptedNoise(o.adapted_noise, config);
   if (o.input_noise) config.input_noise = *o.input_noise;
-  config.diagonal_q = o.diagonal_q;
+  vse::estimator::setQForm(o.q_form, config);
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);

@@ -112,6 +112,15 @@ inline const char* adaptedNoise(const FilterConfig& config) {
   return config.adapt_process_noise ? "q" : "r";
 }
 
+// How CM and the MLP-UKF adapt Q, by the command-line word: "full" (the paper's form, the
+// default) or "diagonal" (FilterConfig::diagonal_q). False, and `config` unchanged, for any other
+// word.
+inline bool setQForm(std::string_view form, FilterConfig& config) {
+  if (form != "full" && form != "diagonal") return false;
+  config.diagonal_q = form == "diagonal";
+  return true;
+}
+
 // The paper: x0 = [30, 0.01, 0.001, 50000, 50000], Q0 = R0 = 0.64 I (eq 68), UKF alpha 0.005,
 // kappa 0.01, beta 2, Q and R both adapted, inputs taken as exact. The paper gives no P0; this
 // preset uses the default one with the force variances widened to the 50 kN guess. The paper has no

@@ -5,6 +5,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "vse/estimator/config.hpp"
 #include "vse/estimator/ekf.hpp"
 #include "vse/estimator/noise_adaptation.hpp"
 #include "vse/estimator/ukf.hpp"
@@ -79,6 +80,16 @@ inline constexpr Technique kAllTechniques[] = {
     {FilterKind::kEkf, AdaptKind::kNone}, {FilterKind::kEkf, AdaptKind::kCm},
     {FilterKind::kEkf, AdaptKind::kMlp},  {FilterKind::kUkf, AdaptKind::kNone},
     {FilterKind::kUkf, AdaptKind::kCm},   {FilterKind::kUkf, AdaptKind::kMlp}};
+
+// The form of the Q that technique `t` adapts under `config`, for summaries: "none" if it adapts
+// no Q (the fixed filters, or R adapted alone), "diagonal" for the MLP-EKF (always) and for CM
+// and the MLP-UKF with FilterConfig::diagonal_q, "full" otherwise.
+inline const char* adaptedQForm(Technique t, const FilterConfig& config) {
+  if (t.adapt == AdaptKind::kNone || !config.adapt_process_noise) return "none";
+  const bool diagonal =
+      config.diagonal_q || (t.adapt == AdaptKind::kMlp && t.filter == FilterKind::kEkf);
+  return diagonal ? "diagonal" : "full";
+}
 
 // Calls f.template operator()<FilterType>() for the filter a runtime Technique names, so that
 // tools can select a technique at run time while every step stays statically dispatched.
