@@ -80,10 +80,11 @@ class EvalReport(unittest.TestCase):
 
     def test_noise_exact_table_agrees_with_the_study(self):
         """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE
-        over the force-Q grid, the MLP-RAEKF's (the study's figure), and its ratios to the best
-        of the grid. Knowing the noise must beat the default tunables over the whole run: the
-        best noise-exact beta and r RMSE are below the MLP-RAEKF's, and r below the study's fixed
-        EKF's, on every manoeuvre."""
+        and NEES over the force-Q grid, the MLP-RAEKF's RMSE (the study's figures), and its
+        ratios to the best of the grid. The reference must be what it claims: consistent (NEES
+        within 20 % of 5 somewhere on the grid), and better than the default tunables over the
+        whole run: its best beta and r RMSE are below the MLP-RAEKF's, and its r below the
+        study's fixed EKF's, on every manoeuvre."""
         summary = {}
         for r in rows(section(self.text, "Matched truth")):
             if len(r) == 10 and r[1] == "0.8":
@@ -91,19 +92,18 @@ class EvalReport(unittest.TestCase):
         table = rows(section(self.text, "Against a filter that knows the noise"))[1:]
         self.assertEqual([r[0] for r in table], list(MANOEUVRES))
         for r in table:
-            grid = [[float(v) for v in r[c].split(" / ")] for c in (1, 2)]
-            mlp = [float(v) for v in r[3].split(" / ")]
-            ratios = [float(v) for v in r[4].split(" / ")]
-            self.assertEqual([len(g) for g in grid], [5, 5], r)
-            for i in range(2):
+            beta, yaw, nees = ([float(v) for v in r[c].split(" / ")] for c in (1, 2, 3))
+            mlp = [float(v) for v in r[4].split(" / ")]
+            ratios = [float(v) for v in r[5].split(" / ")]
+            self.assertEqual([len(beta), len(yaw), len(nees)], [5, 5, 5], r)
+            self.assertTrue(any(abs(n / 5.0 - 1.0) < 0.2 for n in nees), r)
+            for i, grid in enumerate((beta, yaw)):
                 self.assertAlmostEqual(mlp[i] / summary[(r[0], "MLP-RAEKF")][i], 1.0, delta=0.01,
                                        msg=r)
-                self.assertAlmostEqual(ratios[i] / (mlp[i] / min(grid[i])), 1.0, delta=0.01,
-                                       msg=r)
+                self.assertAlmostEqual(ratios[i] / (mlp[i] / min(grid)), 1.0, delta=0.01, msg=r)
             self.assertGreater(min(ratios), 1.0, r)
-            self.assertLess(min(grid[1]), summary[(r[0], "EKF")][1], r)
-            self.assertEqual(len(r[5].split(" / ")), 2, r)
-
+            self.assertLess(min(yaw), summary[(r[0], "EKF")][1], r)
+            self.assertEqual(len(r[6].split(" / ")), 2, r)
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)

@@ -340,15 +340,18 @@ estimator::FilterConfig noiseExactConfig(estimator::FilterConfig c, double force
   return c;
 }
 
-// RMSE of beta and r over the whole run and from kSettledFrom on.
-std::array<double, 4> wholeAndSettled(const RunMetrics& run, const Scenario& s) {
+// What the noise-exact table reports of a run: beta and r RMSE over the whole run and from
+// kSettledFrom on, and the NEES.
+enum ReferenceMetric { kBeta, kYawRate, kBetaSettled, kYawRateSettled, kNees, kReferenceMetrics };
+
+std::array<double, kReferenceMetrics> referenceMetrics(const RunMetrics& run, const Scenario& s) {
   std::size_t first = 0;
   while (first < s.t.size() && s.t[first] < kSettledFrom) ++first;
   auto tail = [first](const std::vector<double>& v) {
     return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(first), v.end());
   };
   return {run.beta_rmse, run.r_rmse, tools::rmse(tail(run.beta), tail(s.beta_true)),
-          tools::rmse(tail(run.r), tail(s.r_true))};
+          tools::rmse(tail(run.r), tail(s.r_true)), run.nees};
 }
 
 void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParams& car,
@@ -367,19 +370,20 @@ void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParam
         "truth's forces follow the ax profile's steps, which no random walk matches. It is "
         "scanned over "
      << grid
-     << " N^2 a step. The MLP-RAEKF is the study's (default tunables); its ratios are to "
-        "the best of the scan (for β and for r separately), over the whole run and from "
+     << " N^2 a step; its NEES (5 for a consistent filter) says how well it knows its own "
+        "error. The MLP-RAEKF is the study's (default tunables); its ratios are to the best of "
+        "the scan (for β and for r separately, by whole-run RMSE), over the whole run and from "
      << kSettledFrom
      << " s on, once its adaptation has started and its window has filled. Mean over the " << seeds
      << " seeds.\n\n"
      << "| manoeuvre | noise-exact EKF β RMSE, force Q " << grid
-     << " (rad) | noise-exact EKF r RMSE, same (rad/s) | MLP-RAEKF β / r | MLP-RAEKF over the "
-        "best noise-exact, β / r | the same from "
+     << " (rad) | noise-exact EKF r RMSE, same (rad/s) | noise-exact EKF NEES, same | MLP-RAEKF "
+        "β / r | MLP-RAEKF over the best noise-exact, β / r | the same from "
      << kSettledFrom << " s on |\n"
-     << "|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|\n";
   for (int m = 0; m < 5; ++m) {
-    // sums[c][i]: configuration c (the grid, then the MLP-RAEKF), metric i of wholeAndSettled
-    std::vector<std::array<double, 4>> sums(kForceQs + 1);
+    // sums[c]: configuration c (the grid, then the MLP-RAEKF), mean over the seeds
+    std::vector<std::array<double, kReferenceMetrics>> sums(kForceQs + 1);
     for (int k = 0; k < seeds; ++k) {
       const Scenario s = simulateScenario(kManeuvers[m], kFrictions[0], tools::TruthMode::kMatched,
                                           static_cast<std::uint64_t>(k + 1), car);
@@ -387,23 +391,27 @@ void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParam
         const RunMetrics run =
             c < kForceQs ? evaluate(s, kTechniques[0], noiseExactConfig(study, kForceQGrid[c]))
                          : evaluate(s, kTechniques[2], study);
-        const std::array<double, 4> x = wholeAndSettled(run, s);
-        for (std::size_t i = 0; i < 4; ++i) sums[c][i] += x[i] / seeds;
+        const auto x = referenceMetrics(run, s);
+        for (std::size_t i = 0; i < x.size(); ++i) sums[c][i] += x[i] / seeds;
       }
     }
-    std::string cells[2];
+    std::string cells[3];  // beta, r, NEES over the grid
     std::size_t best[2] = {0, 0};
     for (std::size_t c = 0; c < kForceQs; ++c) {
-      for (std::size_t i = 0; i < 2; ++i) {
+      for (int i : {kBeta, kYawRate}) {
         cells[i] += (c ? " / " : "") + sci(sums[c][i]);
         if (sums[c][i] < sums[best[i]][i]) best[i] = c;
       }
+      cells[2] += (c ? " / " : "") + fixed(sums[c][kNees], 2);
     }
-    const std::array<double, 4>& mlp = sums[kForceQs];
-    md << "| " << kManeuvers[m] << " | " << cells[0] << " | " << cells[1] << " | " << sci(mlp[0])
-       << " / " << sci(mlp[1]) << " | " << fixed(mlp[0] / sums[best[0]][0], 2) << " / "
-       << fixed(mlp[1] / sums[best[1]][1], 2) << " | " << fixed(mlp[2] / sums[best[0]][2], 2)
-       << " / " << fixed(mlp[3] / sums[best[1]][3], 2) << " |\n";
+    const auto& mlp = sums[kForceQs];
+    auto ratio = [&](int metric, int best_of) {
+      return fixed(mlp[metric] / sums[best[best_of]][metric], 2);
+    };
+    md << "| " << kManeuvers[m] << " | " << cells[0] << " | " << cells[1] << " | " << cells[2]
+       << " | " << sci(mlp[kBeta]) << " / " << sci(mlp[kYawRate]) << " | " << ratio(kBeta, kBeta)
+       << " / " << ratio(kYawRate, kYawRate) << " | " << ratio(kBetaSettled, kBeta) << " / "
+       << ratio(kYawRateSettled, kYawRate) << " |\n";
   }
 }
 
