@@ -357,9 +357,10 @@ std::array<double, kReferenceMetrics> referenceMetrics(const RunMetrics& run, co
 void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParams& car,
                           const estimator::FilterConfig& study) {
   std::string grid;
-  for (double q : kForceQGrid) {
+  for (double q : kForceQGrid) {  // as "3e3"
+    const int exponent = static_cast<int>(std::floor(std::log10(q)));
     char b[16];
-    std::snprintf(b, sizeof b, "%.0e", q);
+    std::snprintf(b, sizeof b, "%ge%d", q / std::pow(10.0, exponent), exponent);
     grid += (grid.empty() ? "" : " / ") + std::string(b);
   }
   md << "\n## Against a filter that knows the noise\n\n"
