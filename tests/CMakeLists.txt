@@ -128,6 +128,13 @@ set(eval_tolerance "")
 if(CMAKE_CROSSCOMPILING)
   set(eval_tolerance "--rel 1e-6")
 endif()
+# vse-eval refuses a bad tunable with the same message as the other tools.
+foreach(bad IN ITEMS "--q-form upper" "--adapt-noise all" "--input-noise 0.1")
+  string(REGEX REPLACE "^--([a-z-]+) .*" "\\1" option "${bad}")
+  add_test(NAME eval_cli_bad_${option}
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-eval>
+      "-DARGS=${bad}" "-DEXPECT=--${option} must be" -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
+endforeach()
 add_test(NAME eval_regression_subset
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" "-DTOLERANCE=${eval_tolerance}"
     -DEVAL=$<TARGET_FILE:vse-eval>

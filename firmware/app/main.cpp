@@ -15,8 +15,8 @@
 
 #include "vse/app/firmware_loop.hpp"
 #include "vse/estimator/config.hpp"
-#include "vse/estimator/input_noise_text.hpp"
 #include "vse/estimator/techniques.hpp"
+#include "vse/estimator/tunable_options.hpp"
 #include "vse/hal/posix_clock.hpp"
 #include "vse/hal/replay_bus.hpp"
 #include "vse/hal/socketcan_bus.hpp"
@@ -74,9 +74,7 @@ struct Options {
   double period_ms = 10.0;
   vse::app::StepTrigger trigger = vse::app::StepTrigger::kPeriodic;
   vse::estimator::Technique technique{};
-  std::string adapt_noise;                           // empty: the default tunables'
-  std::optional<std::array<double, 2>> input_noise;  // empty: the default tunables'
-  std::string q_form = "full";
+  vse::estimator::TunableOptions tunables;  // over the default tunables
   std::string vehicle;
   std::string profile;
   bool all_ids = false;
@@ -121,11 +119,15 @@ int parseArgs(int argc, char** argv, Options& o) {
       }
     } else if (a == "--interface" || a == "--replay" || a == "--replay-interface" ||
                a == "--output" || a == "--period" || a == "--step-on" || a == "--technique" ||
-               a == "--adapt-noise" || a == "--input-noise" || a == "--q-form" ||
-               a == "--vehicle" || a == "--profile") {
+               a == "--vehicle" || a == "--profile" ||
+               vse::estimator::TunableOptions::isOption(a)) {
       if (!has_value) return fail(a + " needs a value (see --help)");
       const std::string v = next();
-      if (a == "--interface") {
+      if (vse::estimator::TunableOptions::isOption(a)) {
+        if (const char* form = o.tunables.parse(a, v)) {
+          return fail(a + " must be " + form + ", not '" + v + "'");
+        }
+      } else if (a == "--interface") {
         o.interface = v;
       } else if (a == "--replay") {
         o.replay = v;
@@ -151,25 +153,6 @@ int parseArgs(int argc, char** argv, Options& o) {
         } else {
           return fail("--step-on must be period or imu, not '" + v + "'");
         }
-      } else if (a == "--adapt-noise") {
-        vse::estimator::FilterConfig check;
-        if (!vse::estimator::setAdaptedNoise(v, check)) {
-          return fail("--adapt-noise must be both, q or r, not '" + v + "'");
-        }
-        o.adapt_noise = v;
-      } else if (a == "--input-noise") {
-        std::array<double, 2> sd{};
-        if (!vse::estimator::parseInputNoise(v, sd)) {
-          return fail(std::string("--input-noise must be ") + vse::estimator::kInputNoiseForm +
-                      ", not '" + v + "'");
-        }
-        o.input_noise = sd;
-      } else if (a == "--q-form") {
-        vse::estimator::FilterConfig check;
-        if (!vse::estimator::setQForm(v, check)) {
-          return fail("--q-form must be full or diagonal, not '" + v + "'");
-        }
-        o.q_form = v;
       } else if (a == "--technique") {
         if (!parseTechnique(v, o.technique)) {
           return fail("unknown technique '" + v +
@@ -271,9 +254,7 @@ int main(int argc, char** argv) {
   if (const int code = parseArgs(argc, argv, o); code >= 0) return code;
 
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
-  if (!o.adapt_noise.empty()) vse::estimator::setAdaptedNoise(o.adapt_noise, filter_config);
-  if (o.input_noise) filter_config.input_noise = *o.input_noise;
-  vse::estimator::setQForm(o.q_form, filter_config);
+  o.tunables.applyTo(filter_config);
   vse::app::LoopConfig loop_config;
   vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   // Lives for the whole run: the protocol points into it.

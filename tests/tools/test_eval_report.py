@@ -2,8 +2,9 @@
 """vse-eval's whole report (issue 3), one seed: every section is there; the two tables that
 vary a setting (adapting both covariances or one; the adapted Q full or diagonal) agree with
 the study's own tables: the column of the default setting, which the study runs, is the
-summary's figure, and the other columns come from other filters (they differ from it); and the
-noise-exact EKF's table agrees with the study and beats the default fixed EKF.
+summary's figure, and the other columns come from other filters (they differ from it); with
+--q-form diagonal that column is the diagonal one; and the noise-exact EKF's table agrees with
+the study, is consistent, and beats the default tunables.
 
   test_eval_report.py BUILD_DIR
 """
@@ -31,15 +32,20 @@ def rows(text):
             for line in text.splitlines() if line.startswith("| ") and "---" not in line]
 
 
+def report(tmp, *options):
+    """vse-eval's report for one seed, with `options`."""
+    path = os.path.join(tmp, "results.md")
+    subprocess.run([EVAL, "--seeds", "1", "--no-timing", "--output", path, "--data",
+                    os.path.join(tmp, "data"), *options], check=True, capture_output=True)
+    with open(path) as f:
+        return f.read()
+
+
 class EvalReport(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
-        report = os.path.join(cls.tmp.name, "results.md")
-        subprocess.run([EVAL, "--seeds", "1", "--no-timing", "--output", report, "--data",
-                        os.path.join(cls.tmp.name, "data")], check=True, capture_output=True)
-        with open(report) as f:
-            cls.text = f.read()
+        cls.text = report(cls.tmp.name)
 
     def test_every_section_is_there(self):
         for title in ("Matched truth", "Magic Formula truth", "Adapting one covariance",
@@ -47,17 +53,18 @@ class EvalReport(unittest.TestCase):
                       "Sensitivity", "Robustness"):
             self.assertIn("\n## " + title, self.text)
 
-    def check_variant_table(self, title, techniques, frictions, main, others):
+    def check_variant_table(self, title, techniques, frictions, main, others, text=None):
         """A table of study settings varied: one row per truth mode, manoeuvre, friction (the
         matched truth at 0.8 only) and technique; the study's own setting (column `main` of each
         "a / b / ..." cell) gives the summary's beta RMSE, and every other setting is another
         filter, so some figure differs."""
-        table = rows(section(self.text, title))[1:]  # without the header
+        text = text or self.text
+        table = rows(section(text, title))[1:]  # without the header
         self.assertEqual(len(table), (1 + len(frictions)) * len(MANOEUVRES) * len(techniques))
         for mode, heading in (("matched", "Matched truth"),
                               ("Magic Formula", "Magic Formula truth")):
             summary = {}
-            for r in rows(section(self.text, heading)):
+            for r in rows(section(text, heading)):
                 if len(r) == 10 and r[1] in ("0.8", "0.4"):
                     summary[(r[0], r[1], r[2])] = float(r[3].split("±")[0])
             for r in (r for r in table if r[0] == mode):
@@ -77,6 +84,15 @@ class EvalReport(unittest.TestCase):
         # full / diagonal at both frictions; full is the default
         self.check_variant_table("Adapted Q: full or diagonal",
                                  ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 0, (1,))
+
+    def test_q_form_option_reaches_the_study(self):
+        # --q-form diagonal: the study's tables run the diagonal form, the column it fills
+        with tempfile.TemporaryDirectory() as tmp:
+            text = report(tmp, "--q-form", "diagonal")
+        self.assertIn("--q-form diagonal", text.splitlines()[2])
+        self.check_variant_table("Adapted Q: full or diagonal",
+                                 ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 1, (0,),
+                                 text)
 
     def test_noise_exact_table_agrees_with_the_study(self):
         """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE

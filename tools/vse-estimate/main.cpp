@@ -15,7 +15,7 @@
 #include "sensor_log.hpp"
 #include "vehicle_loader.hpp"
 #include "vse/estimator/config.hpp"
-#include "vse/estimator/input_noise_text.hpp"
+#include "vse/estimator/tunable_options.hpp"
 
 namespace {
 
@@ -63,9 +63,7 @@ struct Options {
   vse::estimator::Technique technique{};
   bool single_precision = false;
   bool paper_preset = false;
-  std::string adapted_noise;                         // empty: the preset's
-  std::optional<std::array<double, 2>> input_noise;  // empty: the preset's
-  std::string q_form = "full";
+  vse::estimator::TunableOptions tunables;  // over the preset's
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
@@ -94,9 +92,12 @@ int parseArgs(int argc, char** argv, Options& o) {
       o.quiet = true;
     } else if (a == "--input" || a == "--output" || a == "--filter" || a == "--adapt" ||
                a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt" ||
-               a == "--adapt-noise" || a == "--input-noise" || a == "--q-form") {
+               vse::estimator::TunableOptions::isOption(a)) {
       if (!value(v)) return fail(a + " needs a value (see --help)");
-      if (a == "--input") {
+      if (vse::estimator::TunableOptions::isOption(a)) {
+        if (const char* form = o.tunables.parse(a, v))
+          return fail(a + " must be " + form + ", not '" + v + "'");
+      } else if (a == "--input") {
         o.input = v;
       } else if (a == "--output") {
         o.output = v;
@@ -120,21 +121,6 @@ int parseArgs(int argc, char** argv, Options& o) {
         } else {
           return fail("--adapt must be none, cm or mlp, not '" + v + "'");
         }
-      } else if (a == "--adapt-noise") {
-        vse::estimator::FilterConfig check;
-        if (!vse::estimator::setAdaptedNoise(v, check))
-          return fail("--adapt-noise must be both, q or r, not '" + v + "'");
-        o.adapted_noise = v;
-      } else if (a == "--input-noise") {
-        std::array<double, 2> sd{};
-        if (!vse::estimator::parseInputNoise(v, sd))
-          return fail(std::string("--input-noise must be ") + vse::estimator::kInputNoiseForm +
-                      ", not '" + v + "'");
-        o.input_noise = sd;
-      } else if (a == "--q-form") {
-        vse::estimator::FilterConfig check;
-        if (!vse::estimator::setQForm(v, check)) return fail("--q-form must be full or diagonal");
-        o.q_form = v;
       } else if (a == "--scalar") {
         if (v != "float" && v != "double") return fail("--scalar must be float or double");
         o.single_precision = (v == "float");
@@ -204,9 +190,9 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
                "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s), %zu rows, dt %.4f "
                "s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
-               o.paper_preset ? "paper" : "default", fixed ? "nothing" : o.adapted_noise.c_str(),
-               q_form_text.c_str(), vse::estimator::formatInputNoise(config.input_noise).c_str(),
-               rows.size(), dt);
+               o.paper_preset ? "paper" : "default",
+               fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
+               vse::estimator::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);
@@ -230,10 +216,7 @@ int main(int argc, char** argv) {
 
   vse::estimator::FilterConfig config =
       o.paper_preset ? vse::estimator::paperConfig() : vse::estimator::defaultConfig();
-  if (o.adapted_noise.empty()) o.adapted_noise = vse::estimator::adaptedNoise(config);
-  vse::estimator::setAdaptedNoise(o.adapted_noise, config);
-  if (o.input_noise) config.input_noise = *o.input_noise;
-  vse::estimator::setQForm(o.q_form, config);
+  o.tunables.applyTo(config);
   if (!o.vehicle.empty()) {
     std::string error;
     if (!vse::tools::loadVehicleFile(o.vehicle, config.vehicle, error)) return fail(error);

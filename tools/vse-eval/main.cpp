@@ -19,7 +19,7 @@
 #include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "simulator.hpp"
-#include "vse/estimator/input_noise_text.hpp"
+#include "vse/estimator/tunable_options.hpp"
 
 namespace {
 
@@ -39,6 +39,8 @@ Options:
                    at R0]; both: Q and R, as the paper; r: Q stays at Q0 (vse-estimate --help)
   --input-noise SD_DELTA,SD_AX  input sensors' noise the filters count [1e-4,0.1, the default
                    tunables']; 0,0 takes the inputs as exact, as the paper (vse-estimate --help)
+  --q-form full|diagonal  how CM and the MLP-UKF adapt Q [full]; diagonal: held diagonal, as
+                   the MLP-EKF always does (vse-estimate --help)
   --output FILE    Markdown report [docs/results.md]
   --data DIR       time series for the plots (CSV) [docs/results]
   --subset         only the regression subset (matched truth, sine, seed 1, all techniques,
@@ -304,18 +306,21 @@ void writeOneCovarianceTable(std::ostream& md, const Results& res, int seeds,
 // the techniques that option changes.
 void writeQFormTable(std::ostream& md, const Results& res, int seeds,
                      const model::VehicleParams& car, const estimator::FilterConfig& study) {
+  const std::size_t main = study.diagonal_q ? 1 : 0;
   Variants v{
-      {"full", "diagonal"}, {study, study}, 0, {kFrictions[0], kFrictions[1]}, [](Technique t) {
+      {"full", "diagonal"}, {study, study}, main, {kFrictions[0], kFrictions[1]}, [](Technique t) {
         return t.adapt == estimator::AdaptKind::kCm ||
                (t.adapt == estimator::AdaptKind::kMlp && t.filter == FilterKind::kUkf);
       }};
+  v.configs[0].diagonal_q = false;
   v.configs[1].diagonal_q = true;
   md << "\n## Adapted Q: full or diagonal\n\n"
      << "CM (eq 55) and the MLP-UKF's EM form (eq 67) adapt Q as a full matrix (`full`, the "
-        "paper's form and the default, the tables above) or on its diagonal only (`diagonal`, "
-        "FilterConfig::diagonal_q, `vse-estimate --q-form`), as the MLP-EKF always does. Only the "
-        "diagonal forms recover a constant diagonal Q on a synthetic system (docs/estimator.md, "
-        "identifiability). Mean over the "
+        "paper's form and the default) or on its diagonal only (`diagonal`, "
+        "FilterConfig::diagonal_q, `--q-form`), as the MLP-EKF always does; `"
+     << v.labels[main]
+     << "` is the tables above. Only the diagonal forms recover a constant diagonal Q on a "
+        "synthetic system (docs/estimator.md, identifiability). Mean over the "
      << seeds << " seeds.\n\n";
   writeVariantRows(md, res, seeds, car, v);
 }
@@ -449,10 +454,7 @@ int main(int argc, char** argv) {
   int seeds = 3;
   std::string output = "docs/results.md", data = "docs/results";
   bool subset = false, timing = true;
-  const std::string default_noise = estimator::adaptedNoise(estimator::defaultConfig());
-  std::string adapted_noise = default_noise;
-  const std::array<double, 2> default_input_noise = estimator::defaultConfig().input_noise;
-  std::array<double, 2> input_noise = default_input_noise;
+  estimator::TunableOptions tunables;  // over the default tunables
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -462,23 +464,15 @@ int main(int argc, char** argv) {
       subset = true;
     } else if (a == "--no-timing") {
       timing = false;
-    } else if ((a == "--seeds" || a == "--output" || a == "--data" || a == "--adapt-noise" ||
-                a == "--input-noise") &&
+    } else if ((a == "--seeds" || a == "--output" || a == "--data" ||
+                estimator::TunableOptions::isOption(a)) &&
                i + 1 < argc) {
       const std::string v = argv[++i];
-      if (a == "--input-noise") {
-        if (!estimator::parseInputNoise(v, input_noise)) {
-          std::fprintf(stderr, "vse-eval: --input-noise must be %s, not '%s'\n",
-                       estimator::kInputNoiseForm, v.c_str());
+      if (estimator::TunableOptions::isOption(a)) {
+        if (const char* form = tunables.parse(a, v)) {
+          std::fprintf(stderr, "vse-eval: %s must be %s, not '%s'\n", a.c_str(), form, v.c_str());
           return 2;
         }
-      } else if (a == "--adapt-noise") {
-        estimator::FilterConfig check;
-        if (!estimator::setAdaptedNoise(v, check)) {
-          std::fprintf(stderr, "vse-eval: --adapt-noise must be both, q or r\n");
-          return 2;
-        }
-        adapted_noise = v;
       } else if (a == "--seeds") {
         seeds = std::atoi(v.c_str());
         if (seeds < 1 || seeds > 1000) {
@@ -498,8 +492,8 @@ int main(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   const model::VehicleParams car = model::paperVehicle();
   estimator::FilterConfig config = studyConfig(car);
-  estimator::setAdaptedNoise(adapted_noise, config);
-  config.input_noise = input_noise;
+  tunables.applyTo(config);
+  const std::string adapted_noise = estimator::adaptedNoise(config);
 
   if (subset) {
     std::printf(
@@ -549,10 +543,12 @@ int main(int argc, char** argv) {
   std::ostringstream md;
   md << "# Results: the paper's study, reproduced\n\n"
      << "Generated by `bash tools/make-results.sh` (vse-eval --seeds " << seeds
-     << (adapted_noise == default_noise ? "" : " --adapt-noise " + adapted_noise)
-     << (input_noise == default_input_noise
-             ? ""
-             : " --input-noise " + std::string(estimator::formatInputNoise(input_noise).c_str()))
+     << (tunables.adapted_noise ? " --adapt-noise " + *tunables.adapted_noise : "")
+     << (tunables.input_noise
+             ? " --input-noise " +
+                   std::string(estimator::formatInputNoise(*tunables.input_noise).c_str())
+             : "")
+     << (tunables.q_form ? " --q-form " + *tunables.q_form : "")
      << "); do not edit by hand. What the tables show: "
         "[results-commentary.md](results-commentary.md). "
         "Definitions: `tools/common/maneuver.hpp` (manoeuvres), "
@@ -566,8 +562,10 @@ int main(int argc, char** argv) {
      << (adapted_noise == "both" ? "Q and R, as the paper does"
          : adapted_noise == "q"  ? "Q, with R held at the data-sheet R0 (the default)"
                                  : "R, with Q held at Q0")
+     << (config.diagonal_q ? "; CM and the MLP-UKF hold the adapted Q diagonal" : "")
      << "; every technique counts the input sensors' noise (steering, ax) at one sigma "
-     << estimator::formatInputNoise(input_noise).c_str() << " (rad, m/s^2; 0 = taken as exact)"
+     << estimator::formatInputNoise(config.input_noise).c_str()
+     << " (rad, m/s^2; 0 = taken as exact)"
      << ". Seeds 1.." << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "

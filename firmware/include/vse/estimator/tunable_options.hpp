@@ -1,0 +1,52 @@
+// The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
+// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX and --q-form full|diagonal. Each tool
+// parses them into TunableOptions and applies them over the preset it builds, so all three take
+// the same words and refuse the same values. Host-side: the estimator core does not include it.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "vse/estimator/config.hpp"
+#include "vse/estimator/input_noise_text.hpp"
+
+namespace vse::estimator {
+
+struct TunableOptions {
+  std::optional<std::string> adapted_noise;  // "both", "q" or "r" (setAdaptedNoise)
+  std::optional<std::array<double, 2>> input_noise;
+  std::optional<std::string> q_form;  // "full" or "diagonal" (setQForm)
+
+  static bool isOption(std::string_view option) {
+    return option == "--adapt-noise" || option == "--input-noise" || option == "--q-form";
+  }
+
+  // Takes `value` for `option` (one isOption accepts). Null if the value is good; otherwise what
+  // the option takes, for the tool's message, and nothing is kept.
+  const char* parse(std::string_view option, std::string_view value) {
+    FilterConfig check;
+    if (option == "--adapt-noise") {
+      if (!setAdaptedNoise(value, check)) return "both, q or r";
+      adapted_noise = std::string(value);
+    } else if (option == "--input-noise") {
+      std::array<double, 2> sd{};
+      if (!parseInputNoise(value, sd)) return kInputNoiseForm;
+      input_noise = sd;
+    } else {
+      if (!setQForm(value, check)) return "full or diagonal";
+      q_form = std::string(value);
+    }
+    return nullptr;
+  }
+
+  // Over the preset's values: only what was given changes.
+  void applyTo(FilterConfig& config) const {
+    if (adapted_noise) setAdaptedNoise(*adapted_noise, config);
+    if (input_noise) config.input_noise = *input_noise;
+    if (q_form) setQForm(*q_form, config);
+  }
+};
+
+}  // namespace vse::estimator
