@@ -121,5 +121,6 @@ class EvalReport(unittest.TestCase):
             self.assertLess(min(yaw), summary[(r[0], "EKF")][1], r)
             self.assertEqual(len(r[6].split(" / ")), 2, r)
 
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
