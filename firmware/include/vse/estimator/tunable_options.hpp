@@ -2,11 +2,11 @@
 // --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX and --q-form full|diagonal. Each tool
 // parses them into TunableOptions and applies them over the preset it builds, so all three take
 // the same words and refuse the same values. Host-side: the estimator core does not include it.
+// It keeps the words given as the canonical literals, so it allocates nothing either.
 #pragma once
 
 #include <array>
 #include <optional>
-#include <string>
 #include <string_view>
 
 #include "vse/estimator/config.hpp"
@@ -15,9 +15,9 @@
 namespace vse::estimator {
 
 struct TunableOptions {
-  std::optional<std::string> adapted_noise;  // "both", "q" or "r" (setAdaptedNoise)
+  std::optional<std::string_view> adapted_noise;  // "both", "q" or "r" (setAdaptedNoise)
   std::optional<std::array<double, 2>> input_noise;
-  std::optional<std::string> q_form;  // "full" or "diagonal" (setQForm)
+  std::optional<std::string_view> q_form;  // "full" or "diagonal" (setQForm)
 
   static bool isOption(std::string_view option) {
     return option == "--adapt-noise" || option == "--input-noise" || option == "--q-form";
@@ -29,14 +29,14 @@ struct TunableOptions {
     FilterConfig check;
     if (option == "--adapt-noise") {
       if (!setAdaptedNoise(value, check)) return "both, q or r";
-      adapted_noise = std::string(value);
+      adapted_noise = adaptedNoise(check);
     } else if (option == "--input-noise") {
       std::array<double, 2> sd{};
       if (!parseInputNoise(value, sd)) return kInputNoiseForm;
       input_noise = sd;
     } else {
       if (!setQForm(value, check)) return "full or diagonal";
-      q_form = std::string(value);
+      q_form = check.diagonal_q ? "diagonal" : "full";
     }
     return nullptr;
   }
