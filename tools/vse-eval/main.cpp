@@ -67,9 +67,14 @@ estimator::FilterConfig studyConfig(const model::VehicleParams& estimator_car) {
   return c;
 }
 
+// From here on the adaptive techniques have started (adaptation_start_steps, 1 s at 100 Hz) and
+// the MLP window (50 innovations) has filled.
+constexpr double kSettledFrom = 2.0;  // s
+
 struct RunMetrics {
   double beta_rmse, r_rmse, beta_max, nees, beta_nees, nis, t_converge;
-  std::vector<double> beta, r;  // time series (kept for the plots of seed 1)
+  double beta_rmse_settled, r_rmse_settled;  // from kSettledFrom on
+  std::vector<double> beta, r;               // time series (kept for the plots of seed 1)
 };
 
 struct Scenario {
@@ -121,6 +126,13 @@ RunMetrics evaluate(const Scenario& s, Technique t, const estimator::FilterConfi
   m.beta_nees = tools::mean(beta_nees);
   m.nis = tools::mean(nis);
   m.t_converge = tools::timeToConverge(s.t, m.beta, s.beta_true, 1e-3);
+  std::size_t first = 0;
+  while (first < s.t.size() && s.t[first] < kSettledFrom) ++first;
+  auto tail = [first](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(first), v.end());
+  };
+  m.beta_rmse_settled = tools::rmse(tail(m.beta), tail(s.beta_true));
+  m.r_rmse_settled = tools::rmse(tail(m.r), tail(s.r_true));
   return m;
 }
 
@@ -333,9 +345,6 @@ void writeQFormTable(std::ostream& md, const Results& res, int seeds,
 // random walk matches, so their Q, the one free choice, is scanned.
 constexpr double kForceQGrid[] = {1e3, 3e3, 1e4, 3e4, 1e5};  // N^2 a step
 constexpr std::size_t kForceQs = std::size(kForceQGrid);
-// From here on the adaptive techniques have started (adaptation_start_steps, 1 s at 100 Hz) and
-// the MLP window (50 innovations) has filled.
-constexpr double kSettledFrom = 2.0;  // s
 
 estimator::FilterConfig noiseExactConfig(estimator::FilterConfig c, double force_q) {
   const tools::SensorNoise noise = tools::SimulationConfig{}.noise;
@@ -349,18 +358,13 @@ estimator::FilterConfig noiseExactConfig(estimator::FilterConfig c, double force
 // kSettledFrom on, and the NEES.
 enum ReferenceMetric { kBeta, kYawRate, kBetaSettled, kYawRateSettled, kNees, kReferenceMetrics };
 
-std::array<double, kReferenceMetrics> referenceMetrics(const RunMetrics& run, const Scenario& s) {
-  std::size_t first = 0;
-  while (first < s.t.size() && s.t[first] < kSettledFrom) ++first;
-  auto tail = [first](const std::vector<double>& v) {
-    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(first), v.end());
-  };
-  return {run.beta_rmse, run.r_rmse, tools::rmse(tail(run.beta), tail(s.beta_true)),
-          tools::rmse(tail(run.r), tail(s.r_true)), run.nees};
+std::array<double, kReferenceMetrics> referenceMetrics(const RunMetrics& run) {
+  return {run.beta_rmse, run.r_rmse, run.beta_rmse_settled, run.r_rmse_settled, run.nees};
 }
 
-void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParams& car,
-                          const estimator::FilterConfig& study) {
+// `res`: the study's runs, whose matched mu 0.8 MLP-RAEKF ones the table compares.
+void writeNoiseExactTable(std::ostream& md, const Results& res, int seeds,
+                          const model::VehicleParams& car, const estimator::FilterConfig& study) {
   std::string grid;
   for (double q : kForceQGrid) {  // as "3e3"
     const int exponent = static_cast<int>(std::floor(std::log10(q)));
@@ -394,10 +398,9 @@ void writeNoiseExactTable(std::ostream& md, int seeds, const model::VehicleParam
       const Scenario s = simulateScenario(kManeuvers[m], kFrictions[0], tools::TruthMode::kMatched,
                                           static_cast<std::uint64_t>(k + 1), car);
       for (std::size_t c = 0; c <= kForceQs; ++c) {
-        const RunMetrics run =
+        const auto x = referenceMetrics(
             c < kForceQs ? evaluate(s, kTechniques[0], noiseExactConfig(study, kForceQGrid[c]))
-                         : evaluate(s, kTechniques[2], study);
-        const auto x = referenceMetrics(run, s);
+                         : res[0][m][0][2][k]);
         for (std::size_t i = 0; i < x.size(); ++i) sums[c][i] += x[i] / seeds;
       }
     }
@@ -576,7 +579,7 @@ int main(int argc, char** argv) {
   }
   writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
   writeQFormTable(md, res, seeds, car, config);
-  writeNoiseExactTable(md, seeds, car, config);
+  writeNoiseExactTable(md, res, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
   // the RMS over the run of the MLP-RAEKF's estimate.

@@ -99,6 +99,7 @@ inline FilterConfig defaultConfig() {
 // form), "q" (Q, with R held at R0) or "r" (R, with Q held at Q0). Lag-0 innovation statistics
 // cannot tell Q from R (noise_adaptation.hpp, identifiability), so adapting one of them is the
 // better-posed problem. False, and `config` unchanged, for any other word.
+inline constexpr const char* kAdaptedNoiseForm = "both, q or r";
 inline bool setAdaptedNoise(std::string_view which, FilterConfig& config) {
   if (which != "both" && which != "q" && which != "r") return false;
   config.adapt_process_noise = which != "r";
@@ -115,6 +116,7 @@ inline const char* adaptedNoise(const FilterConfig& config) {
 // How CM and the MLP-UKF adapt Q, by the command-line word: "full" (the paper's form, the
 // default) or "diagonal" (FilterConfig::diagonal_q). False, and `config` unchanged, for any other
 // word.
+inline constexpr const char* kQFormForm = "full or diagonal";
 inline bool setQForm(std::string_view form, FilterConfig& config) {
   if (form != "full" && form != "diagonal") return false;
   config.diagonal_q = form == "diagonal";

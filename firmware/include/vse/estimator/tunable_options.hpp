@@ -28,14 +28,14 @@ struct TunableOptions {
   const char* parse(std::string_view option, std::string_view value) {
     FilterConfig check;
     if (option == "--adapt-noise") {
-      if (!setAdaptedNoise(value, check)) return "both, q or r";
+      if (!setAdaptedNoise(value, check)) return kAdaptedNoiseForm;
       adapted_noise = adaptedNoise(check);
     } else if (option == "--input-noise") {
       std::array<double, 2> sd{};
       if (!parseInputNoise(value, sd)) return kInputNoiseForm;
       input_noise = sd;
     } else {
-      if (!setQForm(value, check)) return "full or diagonal";
+      if (!setQForm(value, check)) return kQFormForm;
       q_form = check.diagonal_q ? "diagonal" : "full";
     }
     return nullptr;
