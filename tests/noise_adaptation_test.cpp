@@ -173,10 +173,10 @@ LinearModel<double> seenModel() {
   return model;
 }
 
-// How Q adapts (FilterConfig::cm_forgetting, diagonal_q); the default is the paper's.
+// How Q adapts (FilterConfig::cm_forgetting, diagonal_q); the default is FilterConfig's.
 struct QForm {
-  double forgetting = 0.997;
-  bool diagonal = false;
+  double forgetting = estimator::FilterConfig{}.cm_forgetting;
+  bool diagonal = estimator::FilterConfig{}.diagonal_q;
 };
 
 // Q/Q_true averaged over the last `average_over` of `steps` steps on `model` with Q = 1e-3 I,

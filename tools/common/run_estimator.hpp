@@ -21,6 +21,8 @@ struct EstimateRow {
   double sd_beta = 0.0;  // one-sigma of beta, rad (infinite at standstill)
   double nis = 0.0;
   double nees = 0.0;  // against the truth, if runFilter was given one (5 dof)
+  double q[5] = {};   // diagonal of Q after the step (per step, SI^2): Q0 or as adapted
+  double r[3] = {};   // diagonal of R after the step (SI^2)
   std::uint32_t faults = 0;
   std::uint8_t fused = 0;
   std::uint8_t rejected = 0;
@@ -77,6 +79,10 @@ std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::Filter
       const Eigen::Matrix<double, 5, 5> P = filter.covariance().template cast<double>();
       e.nees = err.dot(P.ldlt().solve(err));
     }
+    const auto Q = filter.processNoise();
+    const auto& R = filter.measurementNoise();
+    for (int i = 0; i < 5; ++i) e.q[i] = static_cast<double>(Q(i, i));
+    for (int i = 0; i < 3; ++i) e.r[i] = static_cast<double>(R(i, i));
     e.nis = static_cast<double>(status.nis);
     e.faults = status.faults;
     e.fused = status.fused;

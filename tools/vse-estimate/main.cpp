@@ -29,6 +29,8 @@ Output CSV:
   t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,sd_beta,nis,status
   (SI units; sd_* one-sigma, sd_beta to first order and inf at standstill; nis of the fused
   rows; status = fault bits, docs/estimator.md)
+  with --noise-columns also q_vx,q_vy,q_r,q_fxf,q_fxr,r_vx,r_r,r_ay: the diagonals of the Q
+  (per step) and R in use after the step, SI^2, Q0 and R0 unless the technique adapts them
 
 Options:
   --input FILE       sensor log (default: standard input; a single positional argument too)
@@ -49,6 +51,7 @@ Options:
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
   --dt SECONDS       step period (default: the log's mean sample period)
+  --noise-columns    append the Q and R diagonals to every row (what the adaptation did)
   --quiet            no summary on standard error
   --help             this text
 
@@ -67,6 +70,7 @@ struct Options {
   std::string vehicle;
   double dt = 0.0;
   bool quiet = false;
+  bool noise_columns = false;
 };
 
 int fail(const std::string& message) {
@@ -90,6 +94,8 @@ int parseArgs(int argc, char** argv, Options& o) {
       return 0;
     } else if (a == "--quiet") {
       o.quiet = true;
+    } else if (a == "--noise-columns") {
+      o.noise_columns = true;
     } else if (a == "--input" || a == "--output" || a == "--filter" || a == "--adapt" ||
                a == "--scalar" || a == "--preset" || a == "--vehicle" || a == "--dt" ||
                vse::estimator::TunableOptions::isOption(a)) {
@@ -146,19 +152,30 @@ int parseArgs(int argc, char** argv, Options& o) {
 }
 
 void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& rows,
-                    bool single_precision) {
+                    bool single_precision, bool noise_columns) {
   // Enough digits to round-trip the scalar type, so the golden test sees every bit.
   const char* num = single_precision ? "%.9g" : "%.17g";
-  std::fputs("t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,sd_beta,nis,status\n", out);
+  auto write = [&](const double* values, int count) {
+    for (int i = 0; i < count; ++i) {
+      std::fputc(',', out);
+      std::fprintf(out, num, values[i]);
+    }
+  };
+  std::fputs("t,vx,vy,r,fxf,fxr,beta,sd_vx,sd_vy,sd_r,sd_fxf,sd_fxr,sd_beta,nis,status", out);
+  std::fputs(noise_columns ? ",q_vx,q_vy,q_r,q_fxf,q_fxr,r_vx,r_r,r_ay\n" : "\n", out);
   for (const auto& e : rows) {
     std::fprintf(out, "%.6f", e.t);
-    const double* values[] = {&e.x[0],  &e.x[1],  &e.x[2],  &e.x[3],  &e.x[4],    &e.beta, &e.sd[0],
-                              &e.sd[1], &e.sd[2], &e.sd[3], &e.sd[4], &e.sd_beta, &e.nis};
-    for (const double* v : values) {
-      std::fputc(',', out);
-      std::fprintf(out, num, *v);
+    write(e.x, 5);
+    write(&e.beta, 1);
+    write(e.sd, 5);
+    write(&e.sd_beta, 1);
+    write(&e.nis, 1);
+    std::fprintf(out, ",%u", static_cast<unsigned>(e.faults));
+    if (noise_columns) {
+      write(e.q, 5);
+      write(e.r, 3);
     }
-    std::fprintf(out, ",%u\n", static_cast<unsigned>(e.faults));
+    std::fputc('\n', out);
   }
 }
 
@@ -243,7 +260,7 @@ int main(int argc, char** argv) {
     out = std::fopen(o.output.c_str(), "w");
     if (out == nullptr) return fail("cannot write '" + o.output + "'");
   }
-  writeEstimates(out, rows, o.single_precision);
+  writeEstimates(out, rows, o.single_precision, o.noise_columns);
   if (out != stdout && std::fclose(out) != 0) return fail("error writing '" + o.output + "'");
   if (!o.quiet) printSummary(o, config, log, dt, rows);
   return 0;
