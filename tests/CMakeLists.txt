@@ -217,11 +217,11 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME eval_report
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_eval_report.py ${PROJECT_BINARY_DIR})
-  # The identifiability analysis behind issue 2 point 3 (docs/estimator.md): its systems are the
-  # C++ tests' own and its documented figures hold (numpy from Debian).
   # vse-estimate --noise-columns reports the Q and R each technique ran with.
   add_test(NAME cli_noise_columns
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_estimate_noise_columns.py ${PROJECT_BINARY_DIR})
+  # The identifiability analysis behind issue 2 point 3 (docs/estimator.md): its systems are the
+  # C++ tests' own and its documented figures hold (numpy from Debian).
   add_test(NAME noise_identifiability
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_noise_identifiability.py)
 endif()
