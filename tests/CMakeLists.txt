@@ -26,6 +26,7 @@ add_executable(vse_unit_tests
   presets_test.cpp
   simulation_test.cpp
   input_noise_test.cpp
+  stiffness_uncertainty_test.cpp
   metrics_test.cpp
   structured_test.cpp)
 target_include_directories(vse_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
@@ -92,7 +93,7 @@ add_test(NAME cli_input_noise_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
     "-DARGS=--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
-    -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 "-DSUMMARY=input noise @VALUE@)"
+    -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 "-DSUMMARY=input noise @VALUE@, stiffness"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
 # A fixed technique's summary says it adapts nothing (and names no Q form).
 add_test(NAME cli_fixed_technique_adapts_nothing
@@ -106,6 +107,16 @@ add_test(NAME cli_q_form_reaches_the_filter
     "-DARGS=--adapt cm --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
     -DOPTION=--q-form -DDEFAULT=full -DOTHER=diagonal "-DSUMMARY=, Q @VALUE@,"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+foreach(bad IN ITEMS -0.1 1.5 x nan 0.05,0.1)
+  add_test(NAME cli_bad_stiffness_uncertainty_${bad} COMMAND ${estimate} --stiffness-uncertainty ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+  set_tests_properties(cli_bad_stiffness_uncertainty_${bad} PROPERTIES WILL_FAIL TRUE)
+endforeach()
+add_test(NAME cli_stiffness_uncertainty_reaches_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
+    "-DARGS=--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
+    -DOPTION=--stiffness-uncertainty -DDEFAULT=0 -DOTHER=0.05 "-DSUMMARY=stiffness sd @VALUE@)"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
@@ -129,7 +140,8 @@ if(CMAKE_CROSSCOMPILING)
   set(eval_tolerance "--rel 1e-6")
 endif()
 # vse-eval refuses a bad tunable with the same message as the other tools.
-foreach(bad IN ITEMS "--q-form upper" "--adapt-noise all" "--input-noise 0.1")
+foreach(bad IN ITEMS "--q-form upper" "--adapt-noise all" "--input-noise 0.1"
+                    "--stiffness-uncertainty -1")
   string(REGEX REPLACE "^--([a-z-]+) .*" "\\1" option "${bad}")
   add_test(NAME eval_cli_bad_${option}
     COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-eval>
@@ -183,6 +195,13 @@ foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
   firmware_rejects(bad_input_noise_${bad} "--input-noise ${bad}" "--input-noise must be")
 endforeach()
 firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
+firmware_rejects(bad_stiffness_uncertainty "--stiffness-uncertainty 2" "--stiffness-uncertainty must be")
+add_test(NAME firmware_stiffness_uncertainty_reaches_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
+    -DOPTION=--stiffness-uncertainty -DDEFAULT=0 -DOTHER=0.05 -DSUMMARY=stiffness_uncertainty=@VALUE@
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
 add_test(NAME firmware_q_form_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
     "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique CM-RAEKF"

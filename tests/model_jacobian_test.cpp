@@ -146,6 +146,35 @@ TEST(ModelJacobian, InputJacobianMatchesFiniteDifferencesAndAutoDiff) {
   EXPECT_EQ(unloaded, 1);
 }
 
+// The stiffness Jacobian df/d(dC/C) (the filters' stiffness-uncertainty term) against central
+// differences of f in each axle's cornering stiffness, over the same grid: zero wherever the
+// mode is kinematic, non-zero where a tire carries a lateral force.
+TEST(ModelJacobian, StiffnessJacobianMatchesFiniteDifferences) {
+  const Model model;
+  const double dt = 0.01;
+  int kinematic = 0, loaded = 0;
+  for (const Point& p : grid()) {
+    const Model::Context c = model.context(p.u, p.x(0), LateralMode::kDynamic);
+    const Model::StiffnessMatrix G = model.stiffnessJacobian(c, p.x, dt);
+    Model::StiffnessMatrix G_fd;
+    const double h = 1e-6;
+    for (int j = 0; j < 2; ++j) {
+      Model::Context cp = c, cm = c;
+      (j == 0 ? cp.cf : cp.cr) *= 1.0 + h;
+      (j == 0 ? cm.cf : cm.cr) *= 1.0 - h;
+      G_fd.col(j) = (model.derivative(cp, p.x) - model.derivative(cm, p.x)) * dt / (2 * h);
+    }
+    expectClose(G, G_fd, "df/ds vs finite difference", p);
+    if (c.mode == LateralMode::kKinematic) {
+      ++kinematic;
+      EXPECT_EQ(G, Model::StiffnessMatrix::Zero());
+    }
+    if (G.cwiseAbs().maxCoeff() > 0.0) ++loaded;
+  }
+  EXPECT_GT(kinematic, 0);
+  EXPECT_GT(loaded, 0);
+}
+
 TEST(ModelJacobian, StructureTheBenchmarksRelyOn) {
   const Model model;
   const Model::State x(25.0, 0.4, 0.2, 1000.0, -500.0);

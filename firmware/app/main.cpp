@@ -50,6 +50,9 @@ Options:
                        0,0 takes the inputs as exact)
   --q-form full|diagonal  how CM-RAEKF, CM-RAUKF and MLP-RAUKF adapt Q: full, a full matrix
                        (the paper's form, the default), or diagonal, as MLP-RAEKF always does
+  --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses, counted as
+                       process noise (default: 0, left out; 0.05 makes the MLP-RAEKF's sigma
+                       honest with real tires, docs/estimator.md)
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
                        vehicle's parameters (docs/vehicle-profile.md; default: vse's own
                        protocol on the paper's car, firmware/profiles/vse.profile)
@@ -237,13 +240,16 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     if (o.quiet) return;
     printCounters(loop, bus.status());
     const std::string_view technique = o.technique.name();
-    std::fprintf(stderr, "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s\n",
+    std::fprintf(stderr,
+                 "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
+                 "stiffness_uncertainty=%g\n",
                  static_cast<int>(technique.size()), technique.data(),
                  o.technique.adapt == vse::estimator::AdaptKind::kNone
                      ? "none"
                      : vse::estimator::adaptedNoise(filter_config),
                  vse::estimator::adaptedQForm(o.technique, filter_config),
-                 vse::estimator::formatInputNoise(filter_config.input_noise).c_str());
+                 vse::estimator::formatInputNoise(filter_config.input_noise).c_str(),
+                 filter_config.stiffness_uncertainty);
   });
 }
 

@@ -47,6 +47,10 @@ Options:
   --q-form full|diagonal  how cm, and mlp with ukf, adapt Q: full, a full matrix (the paper's
                      form, the default), or diagonal, Q held diagonal, as mlp with ekf always
                      holds it (docs/estimator.md)
+  --stiffness-uncertainty S  relative one-sigma of the axle cornering stiffnesses, counted as
+                     process noise (default: 0, left out): the tire model's error, which no
+                     adaptation sees; 0.05 makes the MLP-RAEKF's sideslip sigma honest with
+                     real tires (docs/estimator.md)
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
@@ -203,13 +207,15 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
   const bool fixed = o.technique.adapt == vse::estimator::AdaptKind::kNone;
   const std::string q_form = vse::estimator::adaptedQForm(o.technique, config);
   const std::string q_form_text = q_form == "none" ? "" : ", Q " + q_form;
-  std::fprintf(stderr,
-               "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s), %zu rows, dt %.4f "
-               "s\n",
-               std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
-               o.paper_preset ? "paper" : "default",
-               fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
-               vse::estimator::formatInputNoise(config.input_noise).c_str(), rows.size(), dt);
+  std::fprintf(
+      stderr,
+      "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, stiffness sd %g), %zu "
+      "rows, dt %.4f s\n",
+      std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
+      o.paper_preset ? "paper" : "default",
+      fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
+      vse::estimator::formatInputNoise(config.input_noise).c_str(), config.stiffness_uncertainty,
+      rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);

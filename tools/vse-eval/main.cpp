@@ -41,6 +41,8 @@ Options:
                    tunables']; 0,0 takes the inputs as exact, as the paper (vse-estimate --help)
   --q-form full|diagonal  how CM and the MLP-UKF adapt Q [full]; diagonal: held diagonal, as
                    the MLP-EKF always does (vse-estimate --help)
+  --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses the filters count
+                   [0, the default tunables': left out] (vse-estimate --help)
   --output FILE    Markdown report [docs/results.md]
   --data DIR       time series for the plots (CSV) [docs/results]
   --subset         only the regression subset (matched truth, sine, seed 1, all techniques,
@@ -551,8 +553,10 @@ int main(int argc, char** argv) {
              ? " --input-noise " +
                    std::string(estimator::formatInputNoise(*tunables.input_noise).c_str())
              : "")
-     << (tunables.q_form ? " --q-form " + std::string(*tunables.q_form) : "")
-     << "); do not edit by hand. What the tables show: "
+     << (tunables.q_form ? " --q-form " + std::string(*tunables.q_form) : "");
+  if (tunables.stiffness_uncertainty)
+    md << " --stiffness-uncertainty " << *tunables.stiffness_uncertainty;
+  md << "); do not edit by hand. What the tables show: "
         "[results-commentary.md](results-commentary.md). "
         "Definitions: `tools/common/maneuver.hpp` (manoeuvres), "
         "`tools/common/simulator.hpp` (truth modes, sensor noise), `docs/estimator.md` "

@@ -45,8 +45,8 @@ template <typename T, template <typename> class ModelT, template <typename, int,
 auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
   const auto ctx = this->beginStep(u);
 
-  // Predict, eq 21-22, plus the input sensors' noise. F at the previous estimate, with its
-  // structural zeros skipped.
+  // Predict, eq 21-22, plus the input sensors' noise and the tire stiffnesses' uncertainty. F at
+  // the previous estimate, with its structural zeros skipped.
   const StateVector x_si = this->toSI(this->x_);
   StateMatrix F = this->model_.transitionJacobian(ctx.predict, x_si, this->dt_);
   this->scaleTransitionJacobian(F);
@@ -54,6 +54,7 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
   this->x_ = this->fromSI(x_pred_si);
   propagateCovariance<Model>(F, this->P_, this->Q_);
   this->addInputNoise(ctx.predict, x_si);
+  this->addStiffnessNoise(ctx.predict, x_si);
 
   // Update, eq 23-25, with the rows that are available and pass the gate.
   const std::uint8_t available = this->availableMask(y);

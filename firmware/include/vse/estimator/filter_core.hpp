@@ -74,6 +74,7 @@ class FilterCore {
       input_sd_[j] = T(c.input_noise[j]);
       input_noise_ = input_noise_ || c.input_noise[j] != 0.0;
     }
+    stiffness_sd_ = T(c.stiffness_uncertainty);
     limits_.adapt_q = c.adapt_process_noise;
     limits_.adapt_r = c.adapt_measurement_noise;
     limits_.q_diagonal = c.diagonal_q;
@@ -243,16 +244,39 @@ class FilterCore {
   // input's noise is zero.
   [[gnu::always_inline]] void addInputNoise(const Context& ctx, const StateVector& x_si) {
     if (!input_noise_) return;
-    constexpr int D = Model::kRandomWalkStart;
     const typename Model::InputMatrix G = model_.inputJacobian(ctx, x_si, dt_);
-    T g[D][U];  // scaled rows of G diag(sd)
-    VSE_UNROLL for (int i = 0; i < D; ++i) {
+    T g[Model::kRandomWalkStart][U];  // scaled rows of G diag(sd)
+    VSE_UNROLL for (int i = 0; i < Model::kRandomWalkStart; ++i) {
       VSE_UNROLL for (int j = 0; j < U; ++j) g[i][j] = G(i, j) * (input_sd_[j] / scale(i));
     }
+    addOuterProducts(g);
+  }
+
+  // The tire model's error as process noise (config.hpp FilterConfig::stiffness_uncertainty):
+  // P- += Gc diag(s^2, s^2) Gc', Gc = df/d(dC/C) at the prior estimate (Model::stiffnessJacobian),
+  // like the inputs' term above. Models without tire stiffnesses (the tests' linear one) have
+  // no such term.
+  [[gnu::always_inline]] void addStiffnessNoise(const Context& ctx, const StateVector& x_si) {
+    if constexpr (requires { model_.stiffnessJacobian(ctx, x_si, dt_); }) {
+      if (stiffness_sd_ == T(0)) return;
+      const typename Model::StiffnessMatrix G = model_.stiffnessJacobian(ctx, x_si, dt_);
+      T g[Model::kRandomWalkStart][2];  // scaled rows of G s
+      VSE_UNROLL for (int i = 0; i < Model::kRandomWalkStart; ++i) {
+        VSE_UNROLL for (int j = 0; j < 2; ++j) g[i][j] = G(i, j) * (stiffness_sd_ / scale(i));
+      }
+      addOuterProducts(g);
+    }
+  }
+
+  // P += g g' on the block above kRandomWalkStart (the random-walk rows of these Jacobians are
+  // zero), one triangle computed and mirrored so that P stays exactly symmetric.
+  template <int C>
+  [[gnu::always_inline]] void addOuterProducts(const T (&g)[Model::kRandomWalkStart][C]) {
+    constexpr int D = Model::kRandomWalkStart;
     VSE_UNROLL for (int i = 0; i < D; ++i) {
       VSE_UNROLL for (int k = i; k < D; ++k) {
         T s = T(0);
-        VSE_UNROLL for (int j = 0; j < U; ++j) s += g[i][j] * g[k][j];
+        VSE_UNROLL for (int j = 0; j < C; ++j) s += g[i][j] * g[k][j];
         P_(i, k) += s;
         if (k != i) P_(k, i) += s;
       }
@@ -414,6 +438,7 @@ class FilterCore {
   Input last_input_ = Input::Zero();
   T input_sd_[U] = {};  // FilterConfig::input_noise
   bool input_noise_ = false;
+  T stiffness_sd_ = T(0);     // FilterConfig::stiffness_uncertainty
   Context contexts_[2] = {};  // this step's and the previous step's (beginStep)
   std::uint8_t current_context_ = 0;
   bool input_held_ = false;  // contexts_ holds a previous step's input

@@ -1,7 +1,8 @@
-// The text form of FilterConfig::input_noise, for the command lines of vse-estimate, vse-eval and
-// vse-firmware: "SD_DELTA,SD_AX", the one-sigma noise of the road-wheel angle (rad) and of ax
-// (m/s^2), each finite and at least zero (zero: that input is taken as exact). Host-side: the
-// estimator core does not include it.
+// The text forms of FilterConfig::input_noise and stiffness_uncertainty, for the command lines
+// of vse-estimate, vse-eval and vse-firmware: "SD_DELTA,SD_AX", the one-sigma noise of the
+// road-wheel angle (rad) and of ax (m/s^2), each finite and at least zero (zero: that input is
+// taken as exact); and one fraction from 0 to 1. Host-side: the estimator core does not include
+// it.
 #pragma once
 
 #include <array>
@@ -28,6 +29,19 @@ inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
     if (ec != std::errc{} || ptr != end || parts[i].empty() || !std::isfinite(v[i]) || v[i] < 0.0)
       return false;
   }
+  out = v;
+  return true;
+}
+
+// What parseStiffnessUncertainty accepts: FilterConfig::stiffness_uncertainty, a fraction.
+inline constexpr const char* kStiffnessUncertaintyForm = "a fraction from 0 to 1";
+
+// False, and `out` unchanged, unless `text` is one number from 0 to 1.
+inline bool parseStiffnessUncertainty(std::string_view text, double& out) {
+  double v = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc{} || ptr != end || !(v >= 0.0 && v <= 1.0)) return false;
   out = v;
   return true;
 }

@@ -1,5 +1,6 @@
 // The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
-// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX and --q-form full|diagonal. Each tool
+// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal and
+// --stiffness-uncertainty S. Each tool
 // parses them into TunableOptions and applies them over the preset it builds, so all three take
 // the same words and refuse the same values. Host-side: the estimator core does not include it.
 // It keeps the words given as the canonical literals, so it allocates nothing either.
@@ -18,9 +19,11 @@ struct TunableOptions {
   std::optional<std::string_view> adapted_noise;  // "both", "q" or "r" (setAdaptedNoise)
   std::optional<std::array<double, 2>> input_noise;
   std::optional<std::string_view> q_form;  // "full" or "diagonal" (setQForm)
+  std::optional<double> stiffness_uncertainty;
 
   static bool isOption(std::string_view option) {
-    return option == "--adapt-noise" || option == "--input-noise" || option == "--q-form";
+    return option == "--adapt-noise" || option == "--input-noise" || option == "--q-form" ||
+           option == "--stiffness-uncertainty";
   }
 
   // Takes `value` for `option` (one isOption accepts). Null if the value is good; otherwise what
@@ -34,9 +37,13 @@ struct TunableOptions {
       std::array<double, 2> sd{};
       if (!parseInputNoise(value, sd)) return kInputNoiseForm;
       input_noise = sd;
-    } else {
+    } else if (option == "--q-form") {
       if (!setQForm(value, check)) return kQFormForm;
       q_form = check.diagonal_q ? "diagonal" : "full";
+    } else {
+      double s = 0.0;
+      if (!parseStiffnessUncertainty(value, s)) return kStiffnessUncertaintyForm;
+      stiffness_uncertainty = s;
     }
     return nullptr;
   }
@@ -46,6 +53,7 @@ struct TunableOptions {
     if (adapted_noise) setAdaptedNoise(*adapted_noise, config);
     if (input_noise) config.input_noise = *input_noise;
     if (q_form) setQForm(*q_form, config);
+    if (stiffness_uncertainty) config.stiffness_uncertainty = *stiffness_uncertainty;
   }
 };
 

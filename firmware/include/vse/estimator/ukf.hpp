@@ -170,12 +170,14 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
     chi[1 + N + c] = propagate(ctx.predict, minus);
   }
   // Eq 39-40, as deviations from the central point; P- = sample covariance + Q, plus the input
-  // sensors' noise to first order about the prior mean (the EKF's term: the inputs are not
-  // sigma-point dimensions).
+  // sensors' noise and the tire stiffnesses' uncertainty to first order about the prior mean (the
+  // EKF's terms: neither is a sigma-point dimension).
   T d[kSigmaPoints][N];
   this->x_ = meanAndDeviations(chi, d);
   sampleCovariance(d, this->Q_, this->P_);
-  this->addInputNoise(ctx.predict, this->toSI(prior));
+  const StateVector prior_si = this->toSI(prior);
+  this->addInputNoise(ctx.predict, prior_si);
+  this->addStiffnessNoise(ctx.predict, prior_si);
 
   const std::uint8_t available = this->availableMask(y);
   if (available != 0) {

@@ -280,6 +280,26 @@ class SingleTrackModel {
     return B;
   }
 
+  // df/ds for relative errors s = (dCf/Cf, dCr/Cr) of the axle cornering stiffnesses: how a
+  // stiffness that is off by a fraction moves the prediction, so that the filters can count the
+  // tire model's error as process noise (FilterConfig::stiffness_uncertainty). Fy = C alpha, so
+  // dFy/ds = Fy. Zero in the kinematic mode, which has no tire forces, and in the random-walk
+  // rows.
+  using StiffnessMatrix = Eigen::Matrix<T, kStates, 2>;
+  [[gnu::always_inline]] StiffnessMatrix stiffnessJacobian(const Context& c, const State& x,
+                                                           const T& dt) const {
+    StiffnessMatrix G = StiffnessMatrix::Zero();
+    if (c.mode != LateralMode::kDynamic) return G;
+    const LateralForces f = lateralForces(c, x);
+    const T front = f.fyf * dt, rear = f.fyr * dt;
+    G(kVx, 0) = -front * c.sin_delta * inv_m_;
+    G(kVy, 0) = front * c.cos_delta * inv_m_;
+    G(kYawRate, 0) = lf_ * front * c.cos_delta * inv_iz_;
+    G(kVy, 1) = rear * inv_m_;
+    G(kYawRate, 1) = -lr_ * rear * inv_iz_;
+    return G;
+  }
+
   // h(x, u), eq 16/28.
   [[gnu::always_inline]] Measurement measure(const Context& c, const State& x) const {
     Measurement y;
