@@ -3,8 +3,9 @@
 vary a setting (adapting both covariances or one; the adapted Q full or diagonal) agree with
 the study's own tables: the column of the default setting, which the study runs, is the
 summary's figure, and the other columns come from other filters (they differ from it); with
---q-form diagonal that column is the diagonal one; and the noise-exact EKF's table agrees with
-the study, is consistent, and beats the default tunables.
+--q-form diagonal that column is the diagonal one; --stiffness-uncertainty reaches the study;
+and the noise-exact EKF's table agrees with the study, is consistent, and beats the default
+tunables.
 
   test_eval_report.py BUILD_DIR
 """
@@ -93,6 +94,20 @@ class EvalReport(unittest.TestCase):
         self.check_variant_table("Adapted Q: full or diagonal",
                                  ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 1, (0,),
                                  text)
+
+    def test_stiffness_uncertainty_option_reaches_the_study(self):
+        # --stiffness-uncertainty 0.05: the header names it, and with Magic Formula tires at mu
+        # 0.8 the MLP-RAEKF's sideslip sigma becomes honest (beta NEES, 1 if consistent)
+        def beta_nees(text):
+            for r in rows(section(text, "Magic Formula truth")):
+                if len(r) == 10 and r[:3] == ["sine", "0.8", "MLP-RAEKF"]:
+                    return float(r[7])
+            self.fail("no Magic Formula sine row for the MLP-RAEKF")
+        with tempfile.TemporaryDirectory() as tmp:
+            text = report(tmp, "--stiffness-uncertainty", "0.05")
+        self.assertIn("--stiffness-uncertainty 0.05", text.splitlines()[2])
+        self.assertGreater(beta_nees(self.text), 5.0)
+        self.assertLess(beta_nees(text), 3.0)
 
     def test_noise_exact_table_agrees_with_the_study(self):
         """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE
