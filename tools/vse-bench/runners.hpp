@@ -25,20 +25,30 @@ namespace vse::bench {
 
 // The default tunables, with the adaptive techniques adapting Q and R as the paper does (the
 // costlier form, and the one table 11's comparison is about; by default they adapt Q only).
-// exact_inputs drops the input-noise term (FilterConfig::input_noise), as the paper does, so
-// that its cost can be read off.
-inline estimator::FilterConfig benchConfig(bool exact_inputs = false) {
+inline estimator::FilterConfig benchConfig() {
   estimator::FilterConfig c = estimator::defaultConfig();
   c.adapt_measurement_noise = true;
-  if (exact_inputs) c.input_noise = {0.0, 0.0};
+  return c;
+}
+// Without the input-noise term (FilterConfig::input_noise), as the paper, so that its cost can
+// be read off.
+inline estimator::FilterConfig exactInputsConfig() {
+  estimator::FilterConfig c = benchConfig();
+  c.input_noise = {0.0, 0.0};
+  return c;
+}
+// With the stiffness-uncertainty term (FilterConfig::stiffness_uncertainty, off by default).
+inline estimator::FilterConfig stiffnessConfig() {
+  estimator::FilterConfig c = benchConfig();
+  c.stiffness_uncertainty = 0.05;
   return c;
 }
 
 // One estimator step: predict + update + adaptation + gating + status.
-template <typename Filter, bool kExactInputs>
+template <typename Filter, estimator::FilterConfig (*kConfig)()>
 struct StepRunnerOf {
   using T = typename Filter::Scalar;
-  Filter filter{benchConfig(kExactInputs)};
+  Filter filter{kConfig()};
   std::vector<typename Filter::Input> u;
   std::vector<typename Filter::Measurement> y;
   StepRunnerOf() {
@@ -57,9 +67,11 @@ struct StepRunnerOf {
 };
 
 template <typename Filter>
-using StepRunner = StepRunnerOf<Filter, false>;
+using StepRunner = StepRunnerOf<Filter, benchConfig>;
 template <typename Filter>
-using ExactInputsStepRunner = StepRunnerOf<Filter, true>;
+using ExactInputsStepRunner = StepRunnerOf<Filter, exactInputsConfig>;
+template <typename Filter>
+using StiffnessStepRunner = StepRunnerOf<Filter, stiffnessConfig>;
 
 // The model alone: context (sin/cos of delta), f, F, h, H.
 template <typename T>
