@@ -1,9 +1,9 @@
 // The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
 // --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal and
-// --stiffness-uncertainty S. Each tool
-// parses them into TunableOptions and applies them over the preset it builds, so all three take
-// the same words and refuse the same values. Host-side: the estimator core does not include it.
-// It keeps the words given as the canonical literals, so it allocates nothing either.
+// --stiffness-uncertainty S. Each tool parses them into TunableOptions and applies them over the
+// preset it builds, so all three take the same words and refuse the same values. Host-side: the
+// estimator core does not include it. It keeps the words given as the canonical literals, so it
+// allocates nothing either.
 #pragma once
 
 #include <array>
