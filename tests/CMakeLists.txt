@@ -85,16 +85,22 @@ add_test(NAME cli_adapt_noise_reaches_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate>
     -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_adapted_noise_matters.cmake)
+# OPTION reaches PROGRAM's filter (golden/expect_option_matters.cmake): its DEFAULT changes
+# nothing, OTHER changes the output, and each run's standard error says SUMMARY (@VALUE@: the
+# value used).
+function(option_matters name program args extension option default other summary)
+  add_test(NAME ${name}
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=${program} "-DARGS=${args}"
+      -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=${extension} -DOPTION=${option}
+      -DDEFAULT=${default} -DOTHER=${other} "-DSUMMARY=${summary}"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+endfunction()
 foreach(bad IN ITEMS 0.1 -1,0.1 0.1,x 0.1,0.1,0.1 nan,0.1)
   add_test(NAME cli_bad_input_noise_${bad} COMMAND ${estimate} --input-noise ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
   set_tests_properties(cli_bad_input_noise_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
-add_test(NAME cli_input_noise_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
-    "-DARGS=--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
-    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
-    -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 "-DSUMMARY=input noise @VALUE@, stiffness"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+option_matters(cli_input_noise_reaches_the_filter $<TARGET_FILE:vse-estimate> "--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
+  --input-noise 0.0001,0.1 0,0 "input noise @VALUE@, stiffness")
 # A fixed technique's summary says it adapts nothing (and names no Q form).
 add_test(NAME cli_fixed_technique_adapts_nothing
   COMMAND ${estimate} --adapt none --output /dev/null ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
@@ -102,22 +108,14 @@ set_tests_properties(cli_fixed_technique_adapts_nothing PROPERTIES
   PASS_REGULAR_EXPRESSION "EKF \\(double, preset default, adapts nothing, input noise")
 add_test(NAME cli_bad_q_form COMMAND ${estimate} --q-form upper ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
 set_tests_properties(cli_bad_q_form PROPERTIES WILL_FAIL TRUE)
-add_test(NAME cli_q_form_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
-    "-DARGS=--adapt cm --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
-    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
-    -DOPTION=--q-form -DDEFAULT=full -DOTHER=diagonal "-DSUMMARY=, Q @VALUE@,"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+option_matters(cli_q_form_reaches_the_filter $<TARGET_FILE:vse-estimate> "--adapt cm --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
+  --q-form full diagonal ", Q @VALUE@,")
 foreach(bad IN ITEMS -0.1 1.5 x nan 0.05,0.1)
   add_test(NAME cli_bad_stiffness_uncertainty_${bad} COMMAND ${estimate} --stiffness-uncertainty ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
   set_tests_properties(cli_bad_stiffness_uncertainty_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
-add_test(NAME cli_stiffness_uncertainty_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
-    "-DARGS=--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv"
-    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=csv
-    -DOPTION=--stiffness-uncertainty -DDEFAULT=0 -DOTHER=0.05 "-DSUMMARY=stiffness sd @VALUE@)"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+option_matters(cli_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
+  --stiffness-uncertainty 0 0.05 "stiffness sd @VALUE@)")
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_malformed_line_names_the_line
@@ -196,24 +194,12 @@ foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
 endforeach()
 firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
 firmware_rejects(bad_stiffness_uncertainty "--stiffness-uncertainty 2" "--stiffness-uncertainty must be")
-add_test(NAME firmware_stiffness_uncertainty_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
-    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
-    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
-    -DOPTION=--stiffness-uncertainty -DDEFAULT=0 -DOTHER=0.05 -DSUMMARY=stiffness_uncertainty=@VALUE@
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
-add_test(NAME firmware_q_form_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
-    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique CM-RAEKF"
-    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
-    -DOPTION=--q-form -DDEFAULT=full -DOTHER=diagonal -DSUMMARY=q_form=@VALUE@
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
-add_test(NAME firmware_input_noise_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
-    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
-    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DOUTPUT_EXTENSION=candump
-    -DOPTION=--input-noise -DDEFAULT=0.0001,0.1 -DOTHER=0,0 -DSUMMARY=input_noise=@VALUE@
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_option_matters.cmake)
+option_matters(firmware_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
+  --stiffness-uncertainty 0 0.05 "stiffness_uncertainty=@VALUE@")
+option_matters(firmware_q_form_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique CM-RAEKF" candump
+  --q-form full diagonal "q_form=@VALUE@")
+option_matters(firmware_input_noise_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
+  --input-noise 0.0001,0.1 0,0 "input_noise=@VALUE@")
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
 # No CAN in this kernel (or no such interface): a clear message and a failing exit code.
