@@ -353,6 +353,7 @@ estimator::FilterConfig noiseExactConfig(estimator::FilterConfig c, double force
   c.q0 = {0.0, 0.0, 0.0, force_q, force_q};
   c.r0 = {noise.vx * noise.vx, noise.r * noise.r, noise.ay * noise.ay};
   c.input_noise = {noise.delta, noise.ax};
+  c.stiffness_uncertainty = 0.0;  // the matched truth's tires are the model's own
   return c;
 }
 
@@ -572,8 +573,11 @@ int main(int argc, char** argv) {
      << (config.diagonal_q ? "; CM and the MLP-UKF hold the adapted Q diagonal" : "")
      << "; every technique counts the input sensors' noise (steering, ax) at one sigma "
      << estimator::formatInputNoise(config.input_noise).c_str()
-     << " (rad, m/s^2; 0 = taken as exact)"
-     << ". Seeds 1.." << seeds << ".\n";
+     << " (rad, m/s^2; 0 = taken as exact)";
+  if (config.stiffness_uncertainty != 0.0)
+    md << ", and the cornering stiffnesses as known to a relative one-sigma of "
+       << config.stiffness_uncertainty << " (--stiffness-uncertainty)";
+  md << ". Seeds 1.." << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "
        << (mode == 0 ? "Matched truth (the estimator's own discrete linear model)"
