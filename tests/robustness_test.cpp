@@ -109,26 +109,18 @@ TYPED_TEST(Robustness, ReversingIsFlaggedAndFinite) {
   }
   EXPECT_TRUE(f.status().has(kReversing));
   EXPECT_TRUE(f.status().has(kLowSpeed));
-  // No technique resets here. With the default (Q adapted) every one ends at -2.96 to -3.00 m/s.
-  // Adapting Q and R, the MLP-RAUKF (EM form) lags, and the test pins only that its estimate ends
-  // in reverse: this noiseless input drives its Q to the floors, the Vx innovation at the switch
-  // to the kinematic model then drives R_vx to its ceiling, and the EM update of Q, proportional
-  // to Q itself, cannot grow back from the floor (it ends near -0.93 of -3 m/s). Reported in the
-  // issue. The double CM techniques adapting both end at -2.73 (EKF) and -2.80 (UKF) m/s: their
-  // R_vx, inflated by the same switch, forgets with b = 0.997.
-  // The float UKFs may reset once, at the zero crossing: on armhf (qemu-arm) the float CM-RAUKF's
-  // P loses definiteness beyond repair at 0.2 m/s (faults 0x3188) and it restarts from the
-  // measured speed; on x86-64 and aarch64 it does not. Open (docs/targets.md, "Still weak").
+  // No technique resets here, in float or double, on any platform. With the default (Q adapted)
+  // every one ends at -2.97 to -3.00 m/s, and so do the CM techniques adapting Q and R.
+  // Adapting both, the MLP-RAUKF (EM form) does not follow, and the test pins only that its
+  // estimate ends in reverse: this noiseless input drives its Q to the floors, the Vx innovation
+  // at the switch to the kinematic model then drives R_vx to its ceiling, and the EM update of Q,
+  // proportional to Q itself, cannot grow back from the floor (it ends at -3.88 m/s in double;
+  // in float at -3.00 on x86-64 and -0.94 on armhf). Reported in the issue.
+  EXPECT_FALSE(faults & kReset);
+  EXPECT_EQ(f.status().reset_count, 0u);
+  std::printf("reversing: Vx ends at %.3f m/s, faults seen 0x%x\n",
+              static_cast<double>(f.state()(0)), faults);
   using F = typename TestFixture::Filter;
-  constexpr bool float_ukf = std::is_same_v<F, FixedUkf<float>> ||
-                             std::is_same_v<F, CmRaukf<float>> ||
-                             std::is_same_v<F, MlpRaukf<float>>;
-  if (float_ukf) {
-    EXPECT_LE(f.status().reset_count, 1u);
-  } else {
-    EXPECT_FALSE(faults & kReset);
-  }
-  std::printf("reversing: Vx ends at %.3f m/s\n", static_cast<double>(f.state()(0)));
   constexpr bool em_trap = TypeParam::kAdaptsBoth && (std::is_same_v<F, MlpRaukf<float>> ||
                                                       std::is_same_v<F, MlpRaukf<double>>);
   if (!em_trap) {
