@@ -200,6 +200,12 @@ option_matters(firmware_q_form_reaches_the_filter $<TARGET_FILE:vse-firmware> "-
   --q-form full diagonal "q_form=@VALUE@")
 option_matters(firmware_input_noise_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
   --input-noise 0.0001,0.1 0,0 "input_noise=@VALUE@")
+# A profile's [filter] section sets the same tunables as the options, which override it.
+add_test(NAME firmware_profile_tunables_reach_the_filter
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
+    -DPROFILE=${CMAKE_CURRENT_SOURCE_DIR}/data/filter_tunables.profile
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_profile_tunables.cmake)
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
 # No CAN in this kernel (or no such interface): a clear message and a failing exit code.

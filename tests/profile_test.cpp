@@ -3,6 +3,7 @@
 // profile is the built-in protocol, and every profile mistake names its file and line.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -248,6 +249,36 @@ TEST(VehicleProfile, WeightedSumsAndAlternativeSpeedSources) {
   for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(speed.signals[i].to_si, 0.25 / 3.6);
 }
 
+// [filter] carries the tunables of the command lines under key names; without it the default
+// tunables stand.
+TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
+  const vse::estimator::FilterConfig defaults = vse::estimator::defaultConfig();
+  VehicleProfile p;
+  std::string error;
+  ASSERT_TRUE(vse::profile::loadProfile(kRav4Profile, p, error)) << error;
+  vse::estimator::FilterConfig c = defaults;
+  p.tunables.applyTo(c);
+  EXPECT_EQ(c.adapt_process_noise, defaults.adapt_process_noise);
+  EXPECT_EQ(c.adapt_measurement_noise, defaults.adapt_measurement_noise);
+  EXPECT_EQ(c.input_noise, defaults.input_noise);
+  EXPECT_EQ(c.diagonal_q, defaults.diagonal_q);
+  EXPECT_EQ(c.stiffness_uncertainty, defaults.stiffness_uncertainty);
+
+  std::string text = readFile(kRav4Profile);
+  text +=
+      "\n[filter]\nadapt_noise = both\ninput_noise = 0.0002,0.05\nq_form = diagonal\n"
+      "stiffness_uncertainty = 0.05\n";
+  ASSERT_TRUE(vse::profile::parseProfile(text, kRav4Profile, p, error)) << error;
+  c = defaults;
+  p.tunables.applyTo(c);
+  EXPECT_TRUE(c.adapt_process_noise);
+  EXPECT_TRUE(c.adapt_measurement_noise);
+  EXPECT_EQ(c.input_noise, (std::array<double, 2>{0.0002, 0.05}));
+  EXPECT_TRUE(c.diagonal_q);
+  EXPECT_EQ(c.stiffness_uncertainty, 0.05);
+  EXPECT_EQ(c.vehicle.mass, defaults.vehicle.mass) << "[filter] sets the tunables only";
+}
+
 // Point 4 of the issue: each mistake is reported with the file and the line to look at.
 struct ProfileMistake {
   const char* what;
@@ -313,7 +344,15 @@ INSTANTIATE_TEST_SUITE_P(
                        "has no GenMsgCycleTime in the DBC"},
         ProfileMistake{"unknown key", "unit = deg\nsign = +1", "unit = deg\nscale = 2\nsign = +1",
                        "unknown key 'scale' in [steering_wheel_angle]"},
-        ProfileMistake{"unknown section", "[offsets]", "[offset]", "unknown section [offset]"}));
+        ProfileMistake{"unknown section", "[offsets]", "[offset]", "unknown section [offset]"},
+        ProfileMistake{"unknown filter key", "[offsets]", "[filter]\nadapt = q\n\n[offsets]",
+                       "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, "
+                       "stiffness_uncertainty)"},
+        ProfileMistake{"bad filter value", "[offsets]",
+                       "[filter]\nstiffness_uncertainty = 5%\n\n[offsets]",
+                       "[filter]: stiffness_uncertainty '5%': expected a fraction from 0 to 1"},
+        ProfileMistake{"bad input noise", "[offsets]", "[filter]\ninput_noise = 0.1\n\n[offsets]",
+                       "input_noise '0.1': expected SD_DELTA,SD_AX, two numbers >= 0"}));
 
 TEST(VehicleProfile, MissingFilesAndSections) {
   VehicleProfile p;

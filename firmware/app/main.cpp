@@ -54,7 +54,8 @@ Options:
                        process noise (default: 0, left out; 0.05 makes the MLP-RAEKF's sigma
                        honest with real tires, docs/estimator.md)
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
-                       vehicle's parameters (docs/vehicle-profile.md; default: vse's own
+                       vehicle's parameters, the tunables above ([filter]; the options given
+                       here override it) (docs/vehicle-profile.md; default: vse's own
                        protocol on the paper's car, firmware/profiles/vse.profile)
   --vehicle FILE       vehicle description (key = value), over the profile's
   --all-ids            receive every frame, not only the protocol's ids, so that foreign
@@ -260,7 +261,6 @@ int main(int argc, char** argv) {
   if (const int code = parseArgs(argc, argv, o); code >= 0) return code;
 
   vse::estimator::FilterConfig filter_config = vse::estimator::defaultConfig();
-  o.tunables.applyTo(filter_config);
   vse::app::LoopConfig loop_config;
   vse::app::InputProtocol protocol = vse::app::vseInputProtocol();
   // Lives for the whole run: the protocol points into it.
@@ -274,7 +274,9 @@ int main(int argc, char** argv) {
     protocol = profile.protocol;
     filter_config.vehicle = profile.vehicle;
     loop_config.offsets = profile.offsets;
+    profile.tunables.applyTo(filter_config);
   }
+  o.tunables.applyTo(filter_config);  // over the profile's [filter]
   if (!o.vehicle.empty() && !loadVehicle(o.vehicle, filter_config.vehicle)) return 1;
   loop_config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
   loop_config.trigger = o.trigger;

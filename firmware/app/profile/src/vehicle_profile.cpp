@@ -115,6 +115,7 @@ class Parser {
   bool messages();
   bool vehicle();
   bool offsets();
+  bool filter();
   const Section* section(std::string_view kind, std::string_view arg = {}) const {
     for (const Section& s : sections_) {
       if (s.kind == kind && s.arg == arg) return &s;
@@ -417,17 +418,37 @@ bool Parser::offsets() {
   return true;
 }
 
+bool Parser::filter() {
+  out_.tunables = {};
+  const Section* s = section("filter");
+  if (s == nullptr) return true;
+  for (const Entry& e : s->entries) {
+    const std::string_view option = estimator::TunableOptions::optionOfKey(e.key);
+    if (option.empty()) {
+      std::string keys;
+      for (const auto& n : estimator::TunableOptions::kNames)
+        keys += (keys.empty() ? "" : ", ") + std::string(n.key);
+      return fail(e.line, "unknown key '" + std::string(e.key) + "' in [filter] (" + keys + ")");
+    }
+    if (const char* form = out_.tunables.parse(option, e.value))
+      return fail(e.line, "[filter]: " + std::string(e.key) + " '" + std::string(e.value) +
+                              "': expected " + form);
+  }
+  return true;
+}
+
 bool Parser::run() {
   if (!split() || !header()) return false;
   for (const Section& s : sections_) {
-    if (s.kind.empty() || s.kind == "message" || s.kind == "vehicle" || s.kind == "offsets")
+    if (s.kind.empty() || s.kind == "message" || s.kind == "vehicle" || s.kind == "offsets" ||
+        s.kind == "filter")
       continue;
     bool known = false;
     for (const QuantitySpec& q : kQuantities) known = known || q.section == s.kind;
     if (!known)
       return fail(s.line, "unknown section [" + std::string(s.kind) +
                               "] (steering_wheel_angle, yaw_rate, lateral_accel, "
-                              "longitudinal_accel, speed, message NAME, vehicle, offsets)");
+                              "longitudinal_accel, speed, message NAME, vehicle, offsets, filter)");
     if (!s.arg.empty()) return fail(s.line, "[" + std::string(s.kind) + "] takes no name");
   }
   out_.protocol = {};
@@ -438,7 +459,7 @@ bool Parser::run() {
   }
   const int trigger = out_.protocol.messageOf(Quantity::kYawRate);
   out_.protocol.messages[trigger].triggers_step = true;
-  return messages() && vehicle() && offsets();
+  return messages() && vehicle() && offsets() && filter();
 }
 
 }  // namespace

@@ -1,9 +1,10 @@
 // The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
 // --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal and
 // --stiffness-uncertainty S. Each tool parses them into TunableOptions and applies them over the
-// preset it builds, so all three take the same words and refuse the same values. Host-side: the
-// estimator core does not include it. It keeps the words given as the canonical literals, so it
-// allocates nothing either.
+// preset it builds, so all three take the same words and refuse the same values; a vehicle
+// profile's [filter] section takes the same values under key names (adapt_noise, ...).
+// Host-side: the estimator core does not include it. It keeps the words given as the canonical
+// literals, so it allocates nothing either.
 #pragma once
 
 #include <array>
@@ -21,9 +22,29 @@ struct TunableOptions {
   std::optional<std::string_view> q_form;  // "full" or "diagonal" (setQForm)
   std::optional<double> stiffness_uncertainty;
 
+  struct Name {
+    std::string_view option;  // on a command line
+    std::string_view key;     // in a profile's [filter] section
+  };
+  static constexpr std::array<Name, 4> kNames = {
+      {{"--adapt-noise", "adapt_noise"},
+       {"--input-noise", "input_noise"},
+       {"--q-form", "q_form"},
+       {"--stiffness-uncertainty", "stiffness_uncertainty"}}};
+
   static bool isOption(std::string_view option) {
-    return option == "--adapt-noise" || option == "--input-noise" || option == "--q-form" ||
-           option == "--stiffness-uncertainty";
+    for (const Name& n : kNames) {
+      if (n.option == option) return true;
+    }
+    return false;
+  }
+
+  // The option a [filter] key stands for; empty if it is none.
+  static std::string_view optionOfKey(std::string_view key) {
+    for (const Name& n : kNames) {
+      if (n.key == key) return n.option;
+    }
+    return {};
   }
 
   // Takes `value` for `option` (one isOption accepts). Null if the value is good; otherwise what

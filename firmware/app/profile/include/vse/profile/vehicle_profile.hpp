@@ -1,11 +1,11 @@
 // A vehicle profile: one text file that says, for one car, which signals of its own DBC feed the
 // estimator, how each converts to SI and to ISO 8855 signs, how each message is protected and how
-// often it comes, the vehicle's parameters and the sensor-offset learning. The firmware starts
-// with one (vse-firmware --profile FILE); vse's own DBC is the default profile
+// often it comes, the vehicle's parameters, the sensor-offset learning and the filter's tunables.
+// The firmware starts with one (vse-firmware --profile FILE); vse's own DBC is the default profile
 // (firmware/profiles/vse.profile describes it). Format: docs/vehicle-profile.md.
 //
 // Start-up code: it reads files and allocates; what it builds (an InputProtocol over MessageDef
-// tables, VehicleParams, OffsetConfig) is what the heap-free loop runs on.
+// tables, VehicleParams, OffsetConfig, tunables) is what the heap-free loop runs on.
 #pragma once
 
 #include <string>
@@ -15,6 +15,7 @@
 #include "vse/app/input_protocol.hpp"
 #include "vse/app/sensor_offsets.hpp"
 #include "vse/can/signal.hpp"
+#include "vse/estimator/tunable_options.hpp"
 #include "vse/model/vehicle_params.hpp"
 #include "vse/profile/dbc_file.hpp"
 
@@ -33,6 +34,9 @@ class VehicleProfile {
   DbcFile dbc;
   model::VehicleParams vehicle;
   app::OffsetConfig offsets;
+  // [filter]: the tunables this car's sensors and tires call for, applied over the default
+  // tunables; the command line's options override them.
+  estimator::TunableOptions tunables;
   app::InputProtocol protocol{};
 
   // What protocol.messages[i].message points at: the DBC's message with the profile's
