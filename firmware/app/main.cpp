@@ -54,9 +54,9 @@ Options:
                        process noise (default: 0, left out; 0.05 makes the MLP-RAEKF's sigma
                        honest with real tires, docs/estimator.md)
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
-                       vehicle's parameters, the tunables above ([filter]; the options given
-                       here override it) (docs/vehicle-profile.md; default: vse's own
-                       protocol on the paper's car, firmware/profiles/vse.profile)
+                       vehicle's parameters and its tunables ([filter], which the options
+                       above override); docs/vehicle-profile.md (default: vse's own protocol
+                       on the paper's car, firmware/profiles/vse.profile)
   --vehicle FILE       vehicle description (key = value), over the profile's
   --all-ids            receive every frame, not only the protocol's ids, so that foreign
                        frames are counted (by default the kernel filters them out)
