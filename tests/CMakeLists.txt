@@ -100,7 +100,7 @@ foreach(bad IN ITEMS 0.1 -1,0.1 0.1,x 0.1,0.1,0.1 nan,0.1)
   set_tests_properties(cli_bad_input_noise_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
 option_matters(cli_input_noise_reaches_the_filter $<TARGET_FILE:vse-estimate> "--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
-  --input-noise 0.0001,0.1 0,0 "input noise @VALUE@, stiffness")
+  --input-noise 0.0001,0.1 0,0 "input noise @VALUE@, R0")
 # A fixed technique's summary says it adapts nothing (and names no Q form).
 add_test(NAME cli_fixed_technique_adapts_nothing
   COMMAND ${estimate} --adapt none --output /dev/null ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
@@ -114,6 +114,12 @@ foreach(bad IN ITEMS -0.1 1.5 x nan 0.05,0.1)
   add_test(NAME cli_bad_stiffness_uncertainty_${bad} COMMAND ${estimate} --stiffness-uncertainty ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
   set_tests_properties(cli_bad_stiffness_uncertainty_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
+foreach(bad IN ITEMS 0.0025,1e-05 0,1e-05,0.01 -0.1,1e-05,0.01 0.0025,1e-05,0.01,1 x,1e-05,0.01 inf,1e-05,0.01)
+  add_test(NAME cli_bad_r0_${bad} COMMAND ${estimate} --r0 ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+  set_tests_properties(cli_bad_r0_${bad} PROPERTIES WILL_FAIL TRUE)
+endforeach()
+option_matters(cli_r0_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
+  --r0 0.0025,1e-05,0.01 0.01,4e-05,0.04 "R0 @VALUE@, stiffness")
 option_matters(cli_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
   --stiffness-uncertainty 0 0.05 "stiffness sd @VALUE@)")
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
@@ -139,8 +145,8 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 # vse-eval refuses a bad tunable with the same message as the other tools.
 foreach(bad IN ITEMS "--q-form upper" "--adapt-noise all" "--input-noise 0.1"
-                    "--stiffness-uncertainty -1")
-  string(REGEX REPLACE "^--([a-z-]+) .*" "\\1" option "${bad}")
+                    "--stiffness-uncertainty -1" "--r0 1,1")
+  string(REGEX REPLACE "^--([a-z0-9-]+) .*" "\\1" option "${bad}")
   add_test(NAME eval_cli_bad_${option}
     COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-eval>
       "-DARGS=${bad}" "-DEXPECT=--${option} must be" -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
@@ -194,8 +200,18 @@ foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
 endforeach()
 firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
 firmware_rejects(bad_stiffness_uncertainty "--stiffness-uncertainty 2" "--stiffness-uncertainty must be")
+firmware_rejects(bad_r0 "--r0 0.0025,0,0.01" "--r0 must be")
 option_matters(firmware_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
   --stiffness-uncertainty 0 0.05 "stiffness_uncertainty=@VALUE@")
+option_matters(firmware_r0_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
+  --r0 0.0025,1e-05,0.01 0.01,4e-05,0.04 "r0=@VALUE@")
+# An R0 below a signal's quantisation noise starts at it: the RAV4's yaw rate comes in 0.244 deg/s
+# steps, (0.244 deg/s)^2 / 12 = 1.51e-6 (rad/s)^2.
+add_test(NAME firmware_r0_never_below_the_quantisation_floor
+  COMMAND ${firmware} --profile ${PROJECT_SOURCE_DIR}/firmware/profiles/toyota-rav4/rav4.profile
+    --replay ${CMAKE_CURRENT_SOURCE_DIR}/data/rav4/bus0.candump.log --output /dev/null --r0 0.0025,1e-07,0.01)
+set_tests_properties(firmware_r0_never_below_the_quantisation_floor PROPERTIES
+  PASS_REGULAR_EXPRESSION "r0=0.0025,1.51131e-06,0.01")
 option_matters(firmware_q_form_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique CM-RAEKF" candump
   --q-form full diagonal "q_form=@VALUE@")
 option_matters(firmware_input_noise_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump

@@ -310,8 +310,9 @@ TEST(NoiseAdaptation, TracksAStepInR) {
 namespace {
 
 // Nothing about a covariance that does not adapt may reach the status: R floors far above R0
-// would clamp every R candidate (kNoiseClamped), but with R known no candidate is computed.
-// Adapting R with the same floors shows that the bit is then set, so the first case can fail.
+// would clamp every R candidate (kNoiseClamped), but with R known no candidate is computed (R
+// starts at, and stays on, its floors: effectiveR0). Adapting R with the same floors shows that
+// the bit is then set, so the first case can fail.
 template <typename Filter>
 int stepsWithNoiseFaults(bool adapt_q, bool adapt_r) {
   const LinearModel<double> model;
@@ -330,7 +331,8 @@ int stepsWithNoiseFaults(bool adapt_q, bool adapt_r) {
     const auto& status = filter.step(u, estimator::MeasurementSample<double>::all(y));
     if (status.has(estimator::kNoiseClamped) || status.has(estimator::kNoiseFallback)) ++flagged;
   }
-  for (int i = 0; i < 3 && !adapt_r; ++i) EXPECT_EQ(filter.measurementNoise()(i, i), c.r0[i]);
+  for (int i = 0; i < 3 && !adapt_r; ++i)
+    EXPECT_EQ(filter.measurementNoise()(i, i), c.bounds.r_floor[i]);
   for (int i = 0; i < 5 && !adapt_q; ++i) EXPECT_EQ(filter.processNoise()(i, i), c.q0[i]);
   return flagged;
 }

@@ -1,13 +1,14 @@
 // The paper's tunables (x0 with 50 kN force guesses, Q0 = R0 = 0.64 I, UKF alpha 0.005) against
 // the default preset, on the committed example log: both run finite; the default is more
 // accurate, and the paper preset's R0 (0.8 rad/s sigma on a yaw-rate sensor good to 3e-3) shows
-// as a NIS far below its expected 3. And the command-line words for the Q form: what each
-// technique reports it adapts.
+// as a NIS far below its expected 3. The command-line words for the Q form: what each
+// technique reports it adapts. And R0 is never below its floors.
 #include <gtest/gtest.h>
 
 #include "metrics.hpp"
 #include "run_estimator.hpp"
 #include "sensor_log.hpp"
+#include "vse/estimator/techniques.hpp"
 
 namespace {
 
@@ -58,6 +59,22 @@ TEST(Presets, EachTechniqueReportsTheFormOfTheQItAdapts) {
       ASSERT_TRUE(estimator::setAdaptedNoise("r", r_only));
       EXPECT_STREQ(estimator::adaptedQForm(t, r_only), "none") << t.name();
     }
+  }
+}
+
+// An R0 below what its sensor resolves (the floor; the firmware raises it to the signal's
+// quantisation noise) starts, and by default stays, at the floor; one above it is kept as given.
+TEST(Presets, AnR0BelowItsFloorStartsAtTheFloor) {
+  estimator::FilterConfig c = estimator::defaultConfig();
+  c.r0 = {1e-8, 2e-5, 1e-9};
+  c.bounds.r_floor = {1e-6, 1e-8, 4e-6};
+  const std::array<double, 3> expected = {1e-6, 2e-5, 4e-6};
+  EXPECT_EQ(estimator::effectiveR0(c), expected);
+  const estimator::MlpRaekf<double> ekf(c);
+  const estimator::CmRaukf<float> ukf(c);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(ekf.measurementNoise()(i, i), expected[i]) << i;
+    EXPECT_EQ(ukf.measurementNoise()(i, i), static_cast<float>(expected[i])) << i;
   }
 }
 

@@ -262,12 +262,13 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_EQ(c.adapt_measurement_noise, defaults.adapt_measurement_noise);
   EXPECT_EQ(c.input_noise, defaults.input_noise);
   EXPECT_EQ(c.diagonal_q, defaults.diagonal_q);
+  EXPECT_EQ(c.r0, defaults.r0);
   EXPECT_EQ(c.stiffness_uncertainty, defaults.stiffness_uncertainty);
 
   std::string text = readFile(kRav4Profile);
   text +=
       "\n[filter]\nadapt_noise = both\ninput_noise = 0.0002,0.05\nq_form = diagonal\n"
-      "stiffness_uncertainty = 0.05\n";
+      "r0 = 0.01,4e-05,0.04\nstiffness_uncertainty = 0.05\n";
   ASSERT_TRUE(vse::profile::parseProfile(text, kRav4Profile, p, error)) << error;
   c = defaults;
   p.tunables.applyTo(c);
@@ -275,6 +276,7 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_TRUE(c.adapt_measurement_noise);
   EXPECT_EQ(c.input_noise, (std::array<double, 2>{0.0002, 0.05}));
   EXPECT_TRUE(c.diagonal_q);
+  EXPECT_EQ(c.r0, (std::array<double, 3>{0.01, 4e-5, 0.04}));
   EXPECT_EQ(c.stiffness_uncertainty, 0.05);
   EXPECT_EQ(c.vehicle.mass, defaults.vehicle.mass) << "[filter] sets the tunables only";
 }
@@ -346,8 +348,10 @@ INSTANTIATE_TEST_SUITE_P(
                        "unknown key 'scale' in [steering_wheel_angle]"},
         ProfileMistake{"unknown section", "[offsets]", "[offset]", "unknown section [offset]"},
         ProfileMistake{"unknown filter key", "[offsets]", "[filter]\nadapt = q\n\n[offsets]",
-                       "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, "
+                       "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, r0, "
                        "stiffness_uncertainty)"},
+        ProfileMistake{"bad r0", "[offsets]", "[filter]\nr0 = 0.0025,0,0.01\n\n[offsets]",
+                       "[filter]: r0 '0.0025,0,0.01': expected VX,R,AY, three variances > 0"},
         ProfileMistake{"bad filter value", "[offsets]",
                        "[filter]\nstiffness_uncertainty = 5%\n\n[offsets]",
                        "[filter]: stiffness_uncertainty '5%': expected a fraction from 0 to 1"},

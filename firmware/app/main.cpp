@@ -50,6 +50,9 @@ Options:
                        0,0 takes the inputs as exact)
   --q-form full|diagonal  how CM-RAEKF, CM-RAUKF and MLP-RAUKF adapt Q: full, a full matrix
                        (the paper's form, the default), or diagonal, as MLP-RAEKF always does
+  --r0 VX,R,AY         the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
+                       m^2/s^4), the diagonal of R0 (default: 0.0025,1e-05,0.01, ESC-class;
+                       never below a signal's quantisation noise, LSB^2/12)
   --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses, counted as
                        process noise (default: 0, left out; 0.05 makes the MLP-RAEKF's sigma
                        honest with real tires, docs/estimator.md)
@@ -241,16 +244,18 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     if (o.quiet) return;
     printCounters(loop, bus.status());
     const std::string_view technique = o.technique.name();
-    std::fprintf(stderr,
-                 "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
-                 "stiffness_uncertainty=%g\n",
-                 static_cast<int>(technique.size()), technique.data(),
-                 o.technique.adapt == vse::estimator::AdaptKind::kNone
-                     ? "none"
-                     : vse::estimator::adaptedNoise(filter_config),
-                 vse::estimator::adaptedQForm(o.technique, filter_config),
-                 vse::estimator::formatInputNoise(filter_config.input_noise).c_str(),
-                 filter_config.stiffness_uncertainty);
+    std::fprintf(
+        stderr,
+        "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
+        "stiffness_uncertainty=%g r0=%s\n",
+        static_cast<int>(technique.size()), technique.data(),
+        o.technique.adapt == vse::estimator::AdaptKind::kNone
+            ? "none"
+            : vse::estimator::adaptedNoise(filter_config),
+        vse::estimator::adaptedQForm(o.technique, filter_config),
+        vse::estimator::formatNumberList(filter_config.input_noise).c_str(),
+        filter_config.stiffness_uncertainty,
+        vse::estimator::formatNumberList(vse::estimator::effectiveR0(loop.filterConfig())).c_str());
   });
 }
 

@@ -109,6 +109,26 @@ class EvalReport(unittest.TestCase):
         self.assertGreater(beta_nees(self.text), 5.0)
         self.assertLess(beta_nees(text), 3.0)
 
+    def test_r0_option_reaches_the_study(self):
+        # --r0 at 100 times the default R0: the header and the setup line name it, and the
+        # matched MLP-RAEKF, holding R at R0, sees innovations far smaller than it expects (NIS,
+        # 3 if consistent); the noise-exact reference keeps its own, the simulated, R
+        def nis(text):
+            for r in rows(section(text, "Matched truth")):
+                if len(r) == 10 and r[:3] == ["sine", "0.8", "MLP-RAEKF"]:
+                    return float(r[8])
+            self.fail("no matched sine row for the MLP-RAEKF")
+        with tempfile.TemporaryDirectory() as tmp:
+            text = report(tmp, "--r0", "0.25,0.001,1")
+        self.assertIn("--r0 0.25,0.001,1", text.splitlines()[2])
+        self.assertIn("R0 = diag(0.25,0.001,1)", text)
+        self.assertGreater(nis(self.text), 1.5)
+        self.assertLess(nis(text), 0.3)
+        def reference(text):
+            table = rows(section(text, "Against a filter that knows the noise"))[1:]
+            return [r[:4] for r in table]
+        self.assertEqual(reference(text), reference(self.text))
+
     def test_noise_exact_table_agrees_with_the_study(self):
         """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE
         and NEES over the force-Q grid, the MLP-RAEKF's RMSE (the study's figures), and its

@@ -47,6 +47,9 @@ Options:
   --q-form full|diagonal  how cm, and mlp with ukf, adapt Q: full, a full matrix (the paper's
                      form, the default), or diagonal, Q held diagonal, as mlp with ekf always
                      holds it (docs/estimator.md)
+  --r0 VX,R,AY       the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
+                     m^2/s^4), the diagonal of R0 (default: the preset's, 0.0025,1e-05,0.01,
+                     ESC-class; the paper preset's is 0.64 each)
   --stiffness-uncertainty S  relative one-sigma of the axle cornering stiffnesses, counted as
                      process noise (default: 0, left out): the tire model's error, which no
                      adaptation sees; 0.05 makes the MLP-RAEKF's sideslip sigma honest with
@@ -209,13 +212,14 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
   const std::string q_form_text = q_form == "none" ? "" : ", Q " + q_form;
   std::fprintf(
       stderr,
-      "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, stiffness sd %g), %zu "
-      "rows, dt %.4f s\n",
+      "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, R0 %s, stiffness sd %g), "
+      "%zu rows, dt %.4f s\n",
       std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
       o.paper_preset ? "paper" : "default",
       fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
-      vse::estimator::formatInputNoise(config.input_noise).c_str(), config.stiffness_uncertainty,
-      rows.size(), dt);
+      vse::estimator::formatNumberList(config.input_noise).c_str(),
+      vse::estimator::formatNumberList(vse::estimator::effectiveR0(config)).c_str(),
+      config.stiffness_uncertainty, rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);

@@ -41,6 +41,8 @@ Options:
                    tunables']; 0,0 takes the inputs as exact, as the paper (vse-estimate --help)
   --q-form full|diagonal  how CM and the MLP-UKF adapt Q [full]; diagonal: held diagonal, as
                    the MLP-EKF always does (vse-estimate --help)
+  --r0 VX,R,AY     the filters' R0 diagonal [0.0025,1e-05,0.01, the default tunables'; the
+                   sensors' noise stays the simulator's] (vse-estimate --help)
   --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses the filters count
                    [0, the default tunables': left out] (vse-estimate --help)
   --output FILE    Markdown report [docs/results.md]
@@ -552,9 +554,11 @@ int main(int argc, char** argv) {
      << (tunables.adapted_noise ? " --adapt-noise " + std::string(*tunables.adapted_noise) : "")
      << (tunables.input_noise
              ? " --input-noise " +
-                   std::string(estimator::formatInputNoise(*tunables.input_noise).c_str())
+                   std::string(estimator::formatNumberList(*tunables.input_noise).c_str())
              : "")
-     << (tunables.q_form ? " --q-form " + std::string(*tunables.q_form) : "");
+     << (tunables.q_form ? " --q-form " + std::string(*tunables.q_form) : "")
+     << (tunables.r0 ? " --r0 " + std::string(estimator::formatNumberList(*tunables.r0).c_str())
+                     : "");
   if (tunables.stiffness_uncertainty)
     md << " --stiffness-uncertainty " << *tunables.stiffness_uncertainty;
   md << "); do not edit by hand. What the tables show: "
@@ -572,8 +576,11 @@ int main(int argc, char** argv) {
                                  : "R, with Q held at Q0")
      << (config.diagonal_q ? "; CM and the MLP-UKF hold the adapted Q diagonal" : "")
      << "; every technique counts the input sensors' noise (steering, ax) at one sigma "
-     << estimator::formatInputNoise(config.input_noise).c_str()
+     << estimator::formatNumberList(config.input_noise).c_str()
      << " (rad, m/s^2; 0 = taken as exact)";
+  if (tunables.r0)
+    md << "; R0 = diag(" << estimator::formatNumberList(config.r0).c_str()
+       << ") (--r0, against the simulated sensors' variances)";
   if (config.stiffness_uncertainty != 0.0)
     md << ", and the cornering stiffnesses as known to a relative one-sigma of "
        << config.stiffness_uncertainty << " (--stiffness-uncertainty)";

@@ -53,7 +53,9 @@ struct FilterConfig {
   std::array<double, 5> x0 = {30.0, 0.0, 0.0, 0.0, 0.0};
   std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};   // diagonal of P0, SI^2
   std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};  // diagonal of Q0, per step
-  std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};              // diagonal of R0
+  // Diagonal of R0, the measurement variances (m^2/s^2, rad^2/s^2, m^2/s^4): the sensors' data
+  // sheets; held there by default (adapt_measurement_noise). Raised to bounds.r_floor if below.
+  std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};
   // One-sigma noise of the input sensors: road-wheel angle (rad) and ax (m/s^2), the simulator's
   // documented levels (0.1 deg at the handwheel; an ESC-class accelerometer, NOTES section 5).
   // The inputs are readings, not truths: each predict adds their noise carried through the
@@ -92,6 +94,15 @@ struct FilterConfig {
   model::VehicleParams vehicle = model::paperVehicle();
   model::ModelOptions model{};
 };
+
+// The R0 a filter starts from (and, by default, holds): FilterConfig::r0, each variance raised to
+// its floor, which says what the sensor can resolve.
+inline std::array<double, 3> effectiveR0(const FilterConfig& c) {
+  std::array<double, 3> r{};
+  for (std::size_t i = 0; i < r.size(); ++i)
+    r[i] = c.r0[i] > c.bounds.r_floor[i] ? c.r0[i] : c.bounds.r_floor[i];
+  return r;
+}
 
 // Default: x0 from the paper but no force guess; Q from the size of the linear-tire model's
 // error per 10 ms step (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors

@@ -63,8 +63,12 @@ class FilterCore {
       limits_.q_ceiling[i] = T(c.bounds.q_ceiling[i] / (s * s));
       p_ceiling_[i] = T(c.bounds.p_ceiling[i] / (s * s));
     }
+    // R0 is never below its floor, which says what the sensor can resolve (NoiseBounds; the
+    // firmware raises it to each signal's quantisation noise): held at R0, as it is by default,
+    // R must not trust a sensor beyond that either.
+    const std::array<double, M> r0 = effectiveR0(c);
     for (int i = 0; i < M; ++i) {
-      R0_(i, i) = T(c.r0[i]);
+      R0_(i, i) = T(r0[i]);
       limits_.r_floor[i] = T(c.bounds.r_floor[i]);
       limits_.r_ceiling[i] = T(c.bounds.r_ceiling[i]);
       gate_chi2_[i] = T(c.gate.chi2[i]);

@@ -1,7 +1,7 @@
 // The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
-// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal and
-// --stiffness-uncertainty S. Each tool parses them into TunableOptions and applies them over the
-// preset it builds, so all three take the same words and refuse the same values; a vehicle
+// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal, --r0 VX,R,AY
+// and --stiffness-uncertainty S. Each tool parses them into TunableOptions and applies them over
+// the preset it builds, so all three take the same words and refuse the same values; a vehicle
 // profile's [filter] section takes the same values under key names (adapt_noise, ...).
 // Host-side: the estimator core does not include it. It keeps the words given as the canonical
 // literals, so it allocates nothing either.
@@ -18,32 +18,36 @@
 
 namespace vse::estimator {
 
-// The text forms of FilterConfig::input_noise, "SD_DELTA,SD_AX": the one-sigma noise of the
-// road-wheel angle (rad) and of ax (m/s^2), each finite and at least zero (zero: that input is
-// taken as exact); and of FilterConfig::stiffness_uncertainty, one fraction from 0 to 1.
+// The text forms of the numeric tunables: FilterConfig::input_noise, "SD_DELTA,SD_AX", the
+// one-sigma noise of the road-wheel angle (rad) and of ax (m/s^2), each finite and at least zero
+// (zero: that input is taken as exact); FilterConfig::r0, "VX,R,AY", the diagonal of R0 (the
+// variances of the speed, yaw-rate and ay sensors, SI), each finite and above zero; and
+// FilterConfig::stiffness_uncertainty, one fraction from 0 to 1.
 
-// What parseInputNoise accepts, for the tools' error messages.
+// What the parsers accept, for the tools' error messages.
 inline constexpr const char* kInputNoiseForm = "SD_DELTA,SD_AX, two numbers >= 0";
+inline constexpr const char* kR0Form = "VX,R,AY, three variances > 0 (m^2/s^2, rad^2/s^2, m^2/s^4)";
+inline constexpr const char* kStiffnessUncertaintyForm = "a fraction from 0 to 1";
 
-// False, and `out` unchanged, unless `text` is two such numbers separated by one comma.
-inline bool parseInputNoise(std::string_view text, std::array<double, 2>& out) {
-  const std::size_t comma = text.find(',');
-  if (comma == std::string_view::npos) return false;
-  std::array<double, 2> v{};
-  const std::string_view parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
-  for (int i = 0; i < 2; ++i) {
-    const char* begin = parts[i].data();
-    const char* end = begin + parts[i].size();
-    const auto [ptr, ec] = std::from_chars(begin, end, v[i]);
-    if (ec != std::errc{} || ptr != end || parts[i].empty() || !std::isfinite(v[i]) || v[i] < 0.0)
+// False, and `out` unchanged, unless `text` is N finite numbers separated by single commas, each
+// at least zero, or above zero if `positive`.
+template <std::size_t N>
+bool parseNumberList(std::string_view text, std::array<double, N>& out, bool positive) {
+  std::array<double, N> v{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const std::size_t comma = text.find(',');
+    if ((comma == std::string_view::npos) != (i + 1 == N)) return false;
+    const std::string_view part = text.substr(0, comma);
+    const char* end = part.data() + part.size();
+    const auto [ptr, ec] = std::from_chars(part.data(), end, v[i]);
+    if (part.empty() || ec != std::errc{} || ptr != end || !std::isfinite(v[i]) || v[i] < 0.0 ||
+        (positive && v[i] == 0.0))
       return false;
+    text.remove_prefix(i + 1 == N ? text.size() : comma + 1);
   }
   out = v;
   return true;
 }
-
-// What parseStiffnessUncertainty accepts: FilterConfig::stiffness_uncertainty, a fraction.
-inline constexpr const char* kStiffnessUncertaintyForm = "a fraction from 0 to 1";
 
 // False, and `out` unchanged, unless `text` is one number from 0 to 1.
 inline bool parseStiffnessUncertainty(std::string_view text, double& out) {
@@ -55,16 +59,23 @@ inline bool parseStiffnessUncertainty(std::string_view text, double& out) {
   return true;
 }
 
-// The same numbers as text, printf %g (six significant digits: "0.0001,0.1"), in a fixed
-// buffer: nothing here allocates.
-struct InputNoiseText {
-  char text[48];
+// A list of numbers as text, printf %g (six significant digits: "0.0001,0.1"), in a fixed
+// buffer: nothing here allocates. The defaults print exactly (R0 "0.0025,1e-05,0.01"), so
+// their text parses back to the same doubles.
+struct NumberListText {
+  char text[64];
   const char* c_str() const { return text; }
 };
 
-inline InputNoiseText formatInputNoise(const std::array<double, 2>& sd) {
-  InputNoiseText t{};
-  std::snprintf(t.text, sizeof t.text, "%g,%g", sd[0], sd[1]);
+template <std::size_t N>
+NumberListText formatNumberList(const std::array<double, N>& v) {
+  NumberListText t{};
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < N && used < sizeof t.text; ++i) {
+    const int n = std::snprintf(t.text + used, sizeof t.text - used, i == 0 ? "%g" : ",%g", v[i]);
+    if (n < 0) break;
+    used += static_cast<std::size_t>(n);
+  }
   return t;
 }
 
@@ -72,16 +83,18 @@ struct TunableOptions {
   std::optional<std::string_view> adapted_noise;  // "both", "q" or "r" (setAdaptedNoise)
   std::optional<std::array<double, 2>> input_noise;
   std::optional<std::string_view> q_form;  // "full" or "diagonal" (setQForm)
+  std::optional<std::array<double, 3>> r0;
   std::optional<double> stiffness_uncertainty;
 
   struct Name {
     std::string_view option;  // on a command line
     std::string_view key;     // in a profile's [filter] section
   };
-  static constexpr std::array<Name, 4> kNames = {
+  static constexpr std::array<Name, 5> kNames = {
       {{"--adapt-noise", "adapt_noise"},
        {"--input-noise", "input_noise"},
        {"--q-form", "q_form"},
+       {"--r0", "r0"},
        {"--stiffness-uncertainty", "stiffness_uncertainty"}}};
 
   static bool isOption(std::string_view option) {
@@ -108,11 +121,15 @@ struct TunableOptions {
       adapted_noise = adaptedNoise(check);
     } else if (option == "--input-noise") {
       std::array<double, 2> sd{};
-      if (!parseInputNoise(value, sd)) return kInputNoiseForm;
+      if (!parseNumberList(value, sd, false)) return kInputNoiseForm;
       input_noise = sd;
     } else if (option == "--q-form") {
       if (!setQForm(value, check)) return kQFormForm;
       q_form = check.diagonal_q ? "diagonal" : "full";
+    } else if (option == "--r0") {
+      std::array<double, 3> variances{};
+      if (!parseNumberList(value, variances, true)) return kR0Form;
+      r0 = variances;
     } else {
       double s = 0.0;
       if (!parseStiffnessUncertainty(value, s)) return kStiffnessUncertaintyForm;
@@ -126,6 +143,7 @@ struct TunableOptions {
     if (adapted_noise) setAdaptedNoise(*adapted_noise, config);
     if (input_noise) config.input_noise = *input_noise;
     if (q_form) setQForm(*q_form, config);
+    if (r0) config.r0 = *r0;
     if (stiffness_uncertainty) config.stiffness_uncertainty = *stiffness_uncertainty;
   }
 };
