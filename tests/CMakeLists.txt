@@ -82,7 +82,7 @@ set_tests_properties(cli_bad_filter PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_adapt_noise COMMAND ${estimate} --adapt-noise all ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
 set_tests_properties(cli_bad_adapt_noise PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_adapt_noise_reaches_the_filter
-  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DESTIMATE=$<TARGET_FILE:vse-estimate>
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-estimate>
     -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_adapted_noise_matters.cmake)
 # OPTION reaches PROGRAM's filter (golden/expect_option_matters.cmake): its DEFAULT changes

@@ -1,19 +1,10 @@
-# Runs vse-estimate (MLP-RAEKF) on INPUT with --adapt-noise both, q and r and fails unless the
-# three estimate files differ pairwise and each summary names what it adapted: the option must
-# reach the filter, not only the parser.
-separate_arguments(emulator UNIX_COMMAND "${EMULATOR}")
+# Runs vse-estimate (PROGRAM, MLP-RAEKF) on INPUT with --adapt-noise both, q and r and fails
+# unless the three estimate files differ pairwise and each summary names what it adapted: the
+# option must reach the filter, not only the parser.
+include(${CMAKE_CURRENT_LIST_DIR}/run_program.cmake)
 foreach(which IN ITEMS both q r)
-  execute_process(COMMAND ${emulator} ${ESTIMATE} --adapt mlp --adapt-noise ${which}
-                          --input ${INPUT} --output ${OUTPUT_DIR}/adapt_noise_${which}.csv
-    RESULT_VARIABLE rc ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "--adapt-noise ${which} failed (${rc}):\n${err}")
-  endif()
-  string(FIND "${err}" "adapts ${which}" pos)
-  if(pos EQUAL -1)
-    message(FATAL_ERROR "summary of --adapt-noise ${which} does not say 'adapts ${which}':\n${err}")
-  endif()
-  file(READ ${OUTPUT_DIR}/adapt_noise_${which}.csv out_${which})
+  run_program(${OUTPUT_DIR}/adapt_noise_${which}.csv "adapts ${which}" out_${which}
+    --adapt mlp --adapt-noise ${which} --input ${INPUT})
 endforeach()
 foreach(pair IN ITEMS "both;q" "both;r" "q;r")
   list(GET pair 0 a)
