@@ -100,7 +100,7 @@ foreach(bad IN ITEMS 0.1 -1,0.1 0.1,x 0.1,0.1,0.1 nan,0.1)
   set_tests_properties(cli_bad_input_noise_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
 option_matters(cli_input_noise_reaches_the_filter $<TARGET_FILE:vse-estimate> "--adapt mlp --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
-  --input-noise 0.0001,0.1 0,0 "input noise @VALUE@, R0")
+  --input-noise 0.0001,0.1 0,0 "input noise @VALUE@, Q0")
 # A fixed technique's summary says it adapts nothing (and names no Q form).
 add_test(NAME cli_fixed_technique_adapts_nothing
   COMMAND ${estimate} --adapt none --output /dev/null ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
@@ -118,6 +118,12 @@ foreach(bad IN ITEMS 0.0025,1e-05 0,1e-05,0.01 -0.1,1e-05,0.01 0.0025,1e-05,0.01
   add_test(NAME cli_bad_r0_${bad} COMMAND ${estimate} --r0 ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
   set_tests_properties(cli_bad_r0_${bad} PROPERTIES WILL_FAIL TRUE)
 endforeach()
+foreach(bad IN ITEMS 1,1,1,1 -1,1,1,1,1 1,1,1,1,nan 1,1,1,1,1,1)
+  add_test(NAME cli_bad_q0_${bad} COMMAND ${estimate} --q0 ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+  set_tests_properties(cli_bad_q0_${bad} PROPERTIES WILL_FAIL TRUE)
+endforeach()
+option_matters(cli_q0_reaches_the_filter $<TARGET_FILE:vse-estimate> "--adapt none --input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
+  --q0 0.0001,1e-05,1e-05,25000,25000 0.0004,4e-05,4e-05,100000,100000 "Q0 @VALUE@, R0")
 option_matters(cli_r0_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
   --r0 0.0025,1e-05,0.01 0.01,4e-05,0.04 "R0 @VALUE@, stiffness")
 option_matters(cli_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
@@ -145,7 +151,7 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 # vse-eval refuses a bad tunable with the same message as the other tools.
 foreach(bad IN ITEMS "--q-form upper" "--adapt-noise all" "--input-noise 0.1"
-                    "--stiffness-uncertainty -1" "--r0 1,1")
+                    "--stiffness-uncertainty -1" "--r0 1,1" "--q0 1,1")
   string(REGEX REPLACE "^--([a-z0-9-]+) .*" "\\1" option "${bad}")
   add_test(NAME eval_cli_bad_${option}
     COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-eval>
@@ -201,8 +207,11 @@ endforeach()
 firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
 firmware_rejects(bad_stiffness_uncertainty "--stiffness-uncertainty 2" "--stiffness-uncertainty must be")
 firmware_rejects(bad_r0 "--r0 0.0025,0,0.01" "--r0 must be")
+firmware_rejects(bad_q0 "--q0 1,1,1,1,-1" "--q0 must be")
 option_matters(firmware_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
   --stiffness-uncertainty 0 0.05 "stiffness_uncertainty=@VALUE@")
+option_matters(firmware_q0_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique EKF" candump
+  --q0 0.0001,1e-05,1e-05,25000,25000 0.0004,4e-05,4e-05,100000,100000 "q0=@VALUE@ r0")
 option_matters(firmware_r0_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
   --r0 0.0025,1e-05,0.01 0.01,4e-05,0.04 "r0=@VALUE@")
 # An R0 below a signal's quantisation noise starts at it: the RAV4's yaw rate comes in 0.244 deg/s

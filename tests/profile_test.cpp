@@ -262,13 +262,14 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_EQ(c.adapt_measurement_noise, defaults.adapt_measurement_noise);
   EXPECT_EQ(c.input_noise, defaults.input_noise);
   EXPECT_EQ(c.diagonal_q, defaults.diagonal_q);
+  EXPECT_EQ(c.q0, defaults.q0);
   EXPECT_EQ(c.r0, defaults.r0);
   EXPECT_EQ(c.stiffness_uncertainty, defaults.stiffness_uncertainty);
 
   std::string text = readFile(kRav4Profile);
   text +=
       "\n[filter]\nadapt_noise = both\ninput_noise = 0.0002,0.05\nq_form = diagonal\n"
-      "r0 = 0.01,4e-05,0.04\nstiffness_uncertainty = 0.05\n";
+      "q0 = 0.0004,4e-05,4e-05,1e5,1e5\nr0 = 0.01,4e-05,0.04\nstiffness_uncertainty = 0.05\n";
   ASSERT_TRUE(vse::profile::parseProfile(text, kRav4Profile, p, error)) << error;
   c = defaults;
   p.tunables.applyTo(c);
@@ -276,6 +277,7 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_TRUE(c.adapt_measurement_noise);
   EXPECT_EQ(c.input_noise, (std::array<double, 2>{0.0002, 0.05}));
   EXPECT_TRUE(c.diagonal_q);
+  EXPECT_EQ(c.q0, (std::array<double, 5>{4e-4, 4e-5, 4e-5, 1e5, 1e5}));
   EXPECT_EQ(c.r0, (std::array<double, 3>{0.01, 4e-5, 0.04}));
   EXPECT_EQ(c.stiffness_uncertainty, 0.05);
   EXPECT_EQ(c.vehicle.mass, defaults.vehicle.mass) << "[filter] sets the tunables only";
@@ -348,7 +350,7 @@ INSTANTIATE_TEST_SUITE_P(
                        "unknown key 'scale' in [steering_wheel_angle]"},
         ProfileMistake{"unknown section", "[offsets]", "[offset]", "unknown section [offset]"},
         ProfileMistake{"unknown filter key", "[offsets]", "[filter]\nadapt = q\n\n[offsets]",
-                       "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, r0, "
+                       "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, q0, r0, "
                        "stiffness_uncertainty)"},
         ProfileMistake{"bad r0", "[offsets]", "[filter]\nr0 = 0.0025,0,0.01\n\n[offsets]",
                        "[filter]: r0 '0.0025,0,0.01': expected VX,R,AY, three variances > 0"},

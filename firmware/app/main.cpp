@@ -50,6 +50,9 @@ Options:
                        0,0 takes the inputs as exact)
   --q-form full|diagonal  how CM-RAEKF, CM-RAUKF and MLP-RAUKF adapt Q: full, a full matrix
                        (the paper's form, the default), or diagonal, as MLP-RAEKF always does
+  --q0 VX,VY,R,FXF,FXR  the diagonal of Q0, variances per step (m^2/s^2, m^2/s^2, rad^2/s^2,
+                       N^2, N^2): the fixed techniques hold it, the adaptive ones start from it
+                       (default: 0.0001,1e-05,1e-05,25000,25000)
   --r0 VX,R,AY         the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
                        m^2/s^4), the diagonal of R0 (default: 0.0025,1e-05,0.01, ESC-class;
                        never below a signal's quantisation noise, LSB^2/12)
@@ -247,7 +250,7 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     std::fprintf(
         stderr,
         "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
-        "stiffness_uncertainty=%g r0=%s\n",
+        "stiffness_uncertainty=%g q0=%s r0=%s\n",
         static_cast<int>(technique.size()), technique.data(),
         o.technique.adapt == vse::estimator::AdaptKind::kNone
             ? "none"
@@ -255,6 +258,7 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
         vse::estimator::adaptedQForm(o.technique, filter_config),
         vse::estimator::formatNumberList(filter_config.input_noise).c_str(),
         filter_config.stiffness_uncertainty,
+        vse::estimator::formatNumberList(filter_config.q0).c_str(),
         vse::estimator::formatNumberList(vse::estimator::effectiveR0(loop.filterConfig())).c_str());
   });
 }

@@ -109,18 +109,20 @@ class EvalReport(unittest.TestCase):
         self.assertGreater(beta_nees(self.text), 5.0)
         self.assertLess(beta_nees(text), 3.0)
 
-    def test_r0_option_reaches_the_study(self):
-        # --r0 at 100 times the default R0: the header and the setup line name it, and the
-        # matched MLP-RAEKF, holding R at R0, sees innovations far smaller than it expects (NIS,
-        # 3 if consistent); the noise-exact reference keeps its own, the simulated, R
+    def test_r0_and_q0_options_reach_the_study(self):
+        # --r0 at 100 times the default R0 (and --q0 at its default): the header and the setup
+        # line name them, and the matched MLP-RAEKF, holding R at R0, sees innovations far
+        # smaller than it expects (NIS, 3 if consistent); the noise-exact reference keeps its own
+        # Q and R
         def nis(text):
             for r in rows(section(text, "Matched truth")):
                 if len(r) == 10 and r[:3] == ["sine", "0.8", "MLP-RAEKF"]:
                     return float(r[8])
             self.fail("no matched sine row for the MLP-RAEKF")
         with tempfile.TemporaryDirectory() as tmp:
-            text = report(tmp, "--r0", "0.25,0.001,1")
-        self.assertIn("--r0 0.25,0.001,1", text.splitlines()[2])
+            text = report(tmp, "--r0", "0.25,0.001,1", "--q0", "0.0001,1e-05,1e-05,25000,25000")
+        self.assertIn("--q0 0.0001,1e-05,1e-05,25000,25000 --r0 0.25,0.001,1", text.splitlines()[2])
+        self.assertIn("Q0 = diag(0.0001,1e-05,1e-05,25000,25000) per step", text)
         self.assertIn("R0 = diag(0.25,0.001,1)", text)
         self.assertGreater(nis(self.text), 1.5)
         self.assertLess(nis(text), 0.3)

@@ -47,6 +47,9 @@ Options:
   --q-form full|diagonal  how cm, and mlp with ukf, adapt Q: full, a full matrix (the paper's
                      form, the default), or diagonal, Q held diagonal, as mlp with ekf always
                      holds it (docs/estimator.md)
+  --q0 VX,VY,R,FXF,FXR  the diagonal of Q0, variances per step (m^2/s^2, m^2/s^2, rad^2/s^2,
+                     N^2, N^2), which the fixed techniques hold and the adaptive ones start
+                     from (default: the preset's, 0.0001,1e-05,1e-05,25000,25000; paper 0.64)
   --r0 VX,R,AY       the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
                      m^2/s^4), the diagonal of R0 (default: the preset's, 0.0025,1e-05,0.01,
                      ESC-class; the paper preset's is 0.64 each)
@@ -212,12 +215,14 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
   const std::string q_form_text = q_form == "none" ? "" : ", Q " + q_form;
   std::fprintf(
       stderr,
-      "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, R0 %s, stiffness sd %g), "
+      "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, Q0 %s, R0 %s, stiffness sd "
+      "%g), "
       "%zu rows, dt %.4f s\n",
       std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
       o.paper_preset ? "paper" : "default",
       fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
       vse::estimator::formatNumberList(config.input_noise).c_str(),
+      vse::estimator::formatNumberList(config.q0).c_str(),
       vse::estimator::formatNumberList(vse::estimator::effectiveR0(config)).c_str(),
       config.stiffness_uncertainty, rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);

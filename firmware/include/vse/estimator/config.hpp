@@ -51,8 +51,10 @@ struct UnscentedConfig {
 struct FilterConfig {
   double dt = 0.01;  // s, step period; Q is per step at this period
   std::array<double, 5> x0 = {30.0, 0.0, 0.0, 0.0, 0.0};
-  std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};   // diagonal of P0, SI^2
-  std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};  // diagonal of Q0, per step
+  std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};  // diagonal of P0, SI^2
+  // Diagonal of Q0, variances per step (SI^2): the fixed techniques hold it, the adaptive ones
+  // start from it (and hold it adapting R only).
+  std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};
   // Diagonal of R0, the measurement variances (m^2/s^2, rad^2/s^2, m^2/s^4): the sensors' data
   // sheets; held there by default (adapt_measurement_noise). Raised to bounds.r_floor if below.
   std::array<double, 3> r0 = {2.5e-3, 1e-5, 1e-2};

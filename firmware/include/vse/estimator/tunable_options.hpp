@@ -1,10 +1,10 @@
 // The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
-// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal, --r0 VX,R,AY
-// and --stiffness-uncertainty S. Each tool parses them into TunableOptions and applies them over
-// the preset it builds, so all three take the same words and refuse the same values; a vehicle
-// profile's [filter] section takes the same values under key names (adapt_noise, ...).
-// Host-side: the estimator core does not include it. It keeps the words given as the canonical
-// literals, so it allocates nothing either.
+// --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal,
+// --q0 VX,VY,R,FXF,FXR, --r0 VX,R,AY and --stiffness-uncertainty S. Each tool parses them into
+// TunableOptions and applies them over the preset it builds, so all three take the same words and
+// refuse the same values; a vehicle profile's [filter] section takes the same values under key
+// names (adapt_noise, ...). Host-side: the estimator core does not include it. It keeps the words
+// given as the canonical literals, so it allocates nothing either.
 #pragma once
 
 #include <array>
@@ -20,12 +20,16 @@ namespace vse::estimator {
 
 // The text forms of the numeric tunables: FilterConfig::input_noise, "SD_DELTA,SD_AX", the
 // one-sigma noise of the road-wheel angle (rad) and of ax (m/s^2), each finite and at least zero
-// (zero: that input is taken as exact); FilterConfig::r0, "VX,R,AY", the diagonal of R0 (the
-// variances of the speed, yaw-rate and ay sensors, SI), each finite and above zero; and
+// (zero: that input is taken as exact); FilterConfig::q0, "VX,VY,R,FXF,FXR", the diagonal of Q0
+// (variances per step, SI), each finite and at least zero; FilterConfig::r0, "VX,R,AY", the
+// diagonal of R0 (the variances of the speed, yaw-rate and ay sensors, SI), each finite and above
+// zero; and
 // FilterConfig::stiffness_uncertainty, one fraction from 0 to 1.
 
 // What the parsers accept, for the tools' error messages.
 inline constexpr const char* kInputNoiseForm = "SD_DELTA,SD_AX, two numbers >= 0";
+inline constexpr const char* kQ0Form =
+    "VX,VY,R,FXF,FXR, five variances per step >= 0 (m^2/s^2, m^2/s^2, rad^2/s^2, N^2, N^2)";
 inline constexpr const char* kR0Form = "VX,R,AY, three variances > 0 (m^2/s^2, rad^2/s^2, m^2/s^4)";
 inline constexpr const char* kStiffnessUncertaintyForm = "a fraction from 0 to 1";
 
@@ -63,7 +67,7 @@ inline bool parseStiffnessUncertainty(std::string_view text, double& out) {
 // buffer: nothing here allocates. The defaults print exactly (R0 "0.0025,1e-05,0.01"), so
 // their text parses back to the same doubles.
 struct NumberListText {
-  char text[64];
+  char text[96];
   const char* c_str() const { return text; }
 };
 
@@ -83,6 +87,7 @@ struct TunableOptions {
   std::optional<std::string_view> adapted_noise;  // "both", "q" or "r" (setAdaptedNoise)
   std::optional<std::array<double, 2>> input_noise;
   std::optional<std::string_view> q_form;  // "full" or "diagonal" (setQForm)
+  std::optional<std::array<double, 5>> q0;
   std::optional<std::array<double, 3>> r0;
   std::optional<double> stiffness_uncertainty;
 
@@ -90,10 +95,11 @@ struct TunableOptions {
     std::string_view option;  // on a command line
     std::string_view key;     // in a profile's [filter] section
   };
-  static constexpr std::array<Name, 5> kNames = {
+  static constexpr std::array<Name, 6> kNames = {
       {{"--adapt-noise", "adapt_noise"},
        {"--input-noise", "input_noise"},
        {"--q-form", "q_form"},
+       {"--q0", "q0"},
        {"--r0", "r0"},
        {"--stiffness-uncertainty", "stiffness_uncertainty"}}};
 
@@ -126,6 +132,10 @@ struct TunableOptions {
     } else if (option == "--q-form") {
       if (!setQForm(value, check)) return kQFormForm;
       q_form = check.diagonal_q ? "diagonal" : "full";
+    } else if (option == "--q0") {
+      std::array<double, 5> variances{};
+      if (!parseNumberList(value, variances, false)) return kQ0Form;
+      q0 = variances;
     } else if (option == "--r0") {
       std::array<double, 3> variances{};
       if (!parseNumberList(value, variances, true)) return kR0Form;
@@ -143,6 +153,7 @@ struct TunableOptions {
     if (adapted_noise) setAdaptedNoise(*adapted_noise, config);
     if (input_noise) config.input_noise = *input_noise;
     if (q_form) setQForm(*q_form, config);
+    if (q0) config.q0 = *q0;
     if (r0) config.r0 = *r0;
     if (stiffness_uncertainty) config.stiffness_uncertainty = *stiffness_uncertainty;
   }
