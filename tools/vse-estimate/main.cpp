@@ -213,18 +213,16 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
   const bool fixed = o.technique.adapt == vse::estimator::AdaptKind::kNone;
   const std::string q_form = vse::estimator::adaptedQForm(o.technique, config);
   const std::string q_form_text = q_form == "none" ? "" : ", Q " + q_form;
-  std::fprintf(
-      stderr,
-      "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, Q0 %s, R0 %s, stiffness sd "
-      "%g), "
-      "%zu rows, dt %.4f s\n",
-      std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
-      o.paper_preset ? "paper" : "default",
-      fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
-      vse::estimator::formatNumberList(config.input_noise).c_str(),
-      vse::estimator::formatNumberList(config.q0).c_str(),
-      vse::estimator::formatNumberList(vse::estimator::effectiveR0(config)).c_str(),
-      config.stiffness_uncertainty, rows.size(), dt);
+  std::fprintf(stderr,
+               "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, Q0 %s, R0 %s, "
+               "stiffness sd %g), %zu rows, dt %.4f s\n",
+               std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
+               o.paper_preset ? "paper" : "default",
+               fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
+               vse::estimator::formatNumberList(config.input_noise).c_str(),
+               vse::estimator::formatNumberList(config.q0).c_str(),
+               vse::estimator::formatNumberList(vse::estimator::effectiveR0(config)).c_str(),
+               config.stiffness_uncertainty, rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);

@@ -18,13 +18,13 @@
 
 namespace vse::estimator {
 
-// The text forms of the numeric tunables: FilterConfig::input_noise, "SD_DELTA,SD_AX", the
-// one-sigma noise of the road-wheel angle (rad) and of ax (m/s^2), each finite and at least zero
-// (zero: that input is taken as exact); FilterConfig::q0, "VX,VY,R,FXF,FXR", the diagonal of Q0
-// (variances per step, SI), each finite and at least zero; FilterConfig::r0, "VX,R,AY", the
-// diagonal of R0 (the variances of the speed, yaw-rate and ay sensors, SI), each finite and above
-// zero; and
-// FilterConfig::stiffness_uncertainty, one fraction from 0 to 1.
+// The text forms of the numeric tunables (FilterConfig):
+// - input_noise, "SD_DELTA,SD_AX": the one-sigma noise of the road-wheel angle (rad) and of ax
+//   (m/s^2), each finite and at least zero (zero: that input is taken as exact);
+// - q0, "VX,VY,R,FXF,FXR": the diagonal of Q0, variances per step (SI), each at least zero;
+// - r0, "VX,R,AY": the diagonal of R0, the speed, yaw-rate and ay sensors' variances (SI), each
+//   above zero;
+// - stiffness_uncertainty: one fraction from 0 to 1.
 
 // What the parsers accept, for the tools' error messages.
 inline constexpr const char* kInputNoiseForm = "SD_DELTA,SD_AX, two numbers >= 0";
