@@ -229,7 +229,7 @@ option_matters(firmware_input_noise_reaches_the_filter $<TARGET_FILE:vse-firmwar
 add_test(NAME firmware_profile_tunables_reach_the_filter
   COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
     "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
-    -DPROFILE=${CMAKE_CURRENT_SOURCE_DIR}/data/filter_tunables.profile
+    -DPROFILE=${PROJECT_SOURCE_DIR}/firmware/profiles/vse.profile
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_profile_tunables.cmake)
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)

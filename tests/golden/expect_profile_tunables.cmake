@@ -1,20 +1,32 @@
 # Replays through PROGRAM (vse-firmware, ARGS naming the log) four ways, each writing
 # OUTPUT_DIR/profile_tunables_<run>.candump:
-#   profile      --profile PROFILE, whose [filter] sets stiffness_uncertainty 0.05 and input noise 0,0
+#   profile      --profile P: PROFILE (firmware/profiles/vse.profile, the built-in default) with a
+#                [filter] section that sets stiffness_uncertainty 0.05 and input noise 0,0
 #   options      no profile, the same two tunables as options
-#   overridden   --profile PROFILE with the options giving the defaults back
+#   overridden   --profile P with the options giving the defaults back
 #   default      no profile, no options
 # Fails unless profile = options, overridden = default, profile != default, and each run's
 # standard error names the tunables it used.
 include(${CMAKE_CURRENT_LIST_DIR}/run_program.cmake)
 separate_arguments(args UNIX_COMMAND "${ARGS}")
+# P: a copy of PROFILE in OUTPUT_DIR, its DBC path made absolute, with the [filter] section.
+file(READ ${PROFILE} text)
+get_filename_component(profile_dir ${PROFILE} DIRECTORY)
+string(REGEX MATCH "\ndbc = ([^\n]+)" dbc_line "${text}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "${PROFILE} has no 'dbc = FILE' line")
+endif()
+get_filename_component(dbc ${CMAKE_MATCH_1} ABSOLUTE BASE_DIR ${profile_dir})
+string(REPLACE "${dbc_line}" "\ndbc = ${dbc}" text "${text}")
+set(profile ${OUTPUT_DIR}/profile_tunables.profile)
+file(WRITE ${profile} "${text}\n[filter]\ninput_noise = 0,0\nstiffness_uncertainty = 0.05\n")
 set(given "input_noise=0,0 stiffness_uncertainty=0.05")
 set(defaults "input_noise=0.0001,0.1 stiffness_uncertainty=0")
 set(dir ${OUTPUT_DIR}/profile_tunables)
-run_program(${dir}_profile.candump "${given}" out_profile ${args} --profile ${PROFILE})
+run_program(${dir}_profile.candump "${given}" out_profile ${args} --profile ${profile})
 run_program(${dir}_options.candump "${given}" out_options ${args}
   --stiffness-uncertainty 0.05 --input-noise 0,0)
-run_program(${dir}_overridden.candump "${defaults}" out_overridden ${args} --profile ${PROFILE}
+run_program(${dir}_overridden.candump "${defaults}" out_overridden ${args} --profile ${profile}
   --stiffness-uncertainty 0 --input-noise 0.0001,0.1)
 run_program(${dir}_default.candump "${defaults}" out_default ${args})
 if(NOT "${out_profile}" STREQUAL "${out_options}")
