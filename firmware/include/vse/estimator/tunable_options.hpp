@@ -148,6 +148,19 @@ struct TunableOptions {
     return nullptr;
   }
 
+  // Calls f(option, value) for each option given, in kNames' order, the value as text: the
+  // command line that gives these options again.
+  template <typename F>
+  void forEachGiven(F&& f) const {
+    if (adapted_noise) f("--adapt-noise", adapted_noise->data());  // canonical literals
+    if (input_noise) f("--input-noise", formatNumberList(*input_noise).c_str());
+    if (q_form) f("--q-form", q_form->data());
+    if (q0) f("--q0", formatNumberList(*q0).c_str());
+    if (r0) f("--r0", formatNumberList(*r0).c_str());
+    if (stiffness_uncertainty)
+      f("--stiffness-uncertainty", formatNumberList(std::array{*stiffness_uncertainty}).c_str());
+  }
+
   // Over the preset's values: only what was given changes.
   void applyTo(FilterConfig& config) const {
     if (adapted_noise) setAdaptedNoise(*adapted_noise, config);
