@@ -115,7 +115,7 @@ TYPED_TEST(Robustness, ReversingIsFlaggedAndFinite) {
   // estimate ends in reverse: this noiseless input drives its Q to the floors, the Vx innovation
   // at the switch to the kinematic model then drives R_vx to its ceiling, and the EM update of Q,
   // proportional to Q itself, cannot grow back from the floor (it ends at -3.88 m/s in double;
-  // in float at -3.00 on x86-64 and -0.94 on armhf). Reported in the issue.
+  // in float at -3.00 on x86-64 and -0.94 on aarch64 and armhf). Reported in the issue.
   EXPECT_FALSE(faults & kReset);
   EXPECT_EQ(f.status().reset_count, 0u);
   std::printf("reversing: Vx ends at %.3f m/s, faults seen 0x%x\n",
