@@ -2,8 +2,10 @@
 // the default preset, on the committed example log: both run finite; the default is more
 // accurate, and the paper preset's R0 (0.8 rad/s sigma on a yaw-rate sensor good to 3e-3) shows
 // as a NIS far below its expected 3. The command-line words for the Q form: what each
-// technique reports it adapts. And R0 is never below its floors.
+// technique reports it adapts. R0 is never below its floors, and Q0 is per 10 ms, not per step.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "metrics.hpp"
 #include "run_estimator.hpp"
@@ -76,6 +78,38 @@ TEST(Presets, AnR0BelowItsFloorStartsAtTheFloor) {
     EXPECT_EQ(ekf.measurementNoise()(i, i), expected[i]) << i;
     EXPECT_EQ(ukf.measurementNoise()(i, i), static_cast<float>(expected[i])) << i;
   }
+}
+
+// Q0 is given per q_period (10 ms) of driving, not per step: a filter stepping at 20 ms (a 50 Hz
+// bus) holds twice the variance a step, one at 5 ms half, so that a random walk grows by the same
+// variance per second. The axle forces are pure random walks (eq 14: dFx = 0), so after 1 s
+// without measurements their variance is P0 + Q0 (1 s / q_period), whatever the step.
+TEST(Presets, Q0IsPerQPeriodSoARandomWalkGrowsTheSamePerSecondAtAnyStep) {
+  for (const double dt : {0.005, 0.01, 0.02}) {
+    estimator::FilterConfig c = estimator::defaultConfig();
+    c.dt = dt;
+    estimator::FixedEkf<double> ekf(c);
+    const double per_step = dt / c.q_period;
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_DOUBLE_EQ(ekf.processNoise()(i, i), c.q0[static_cast<std::size_t>(i)] * per_step)
+          << "dt " << dt << ", state " << i;
+    }
+    estimator::FixedEkf<double>::Measurement none;
+    none.value.setZero();
+    none.present = 0;
+    const long steps = std::lround(1.0 / dt);
+    for (long k = 0; k < steps; ++k) ekf.step(estimator::FixedEkf<double>::Input(0.0, 0.0), none);
+    for (int i = 3; i < 5; ++i) {
+      const double expected = c.p0[static_cast<std::size_t>(i)] +
+                              c.q0[static_cast<std::size_t>(i)] * (1.0 / c.q_period);
+      EXPECT_NEAR(ekf.covariance(i, i), expected, 1e-9 * expected)
+          << "dt " << dt << ", state " << i;
+    }
+  }
+  estimator::FilterConfig at_q_period = estimator::defaultConfig();
+  ASSERT_EQ(at_q_period.dt, at_q_period.q_period);
+  EXPECT_EQ(estimator::FixedEkf<double>(at_q_period).processNoise()(1, 1), at_q_period.q0[1])
+      << "exactly Q0 at the period Q0 is given for";
 }
 
 }  // namespace

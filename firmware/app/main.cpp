@@ -50,9 +50,9 @@ Options:
                        0,0 takes the inputs as exact)
   --q-form full|diagonal  how CM-RAEKF, CM-RAUKF and MLP-RAUKF adapt Q: full, a full matrix
                        (the paper's form, the default), or diagonal, as MLP-RAEKF always does
-  --q0 VX,VY,R,FXF,FXR  the diagonal of Q0, variances per step (m^2/s^2, m^2/s^2, rad^2/s^2,
-                       N^2, N^2): the fixed techniques hold it, the adaptive ones start from it
-                       (default: 0.0001,1e-05,1e-05,25000,25000)
+  --q0 VX,VY,R,FXF,FXR  the diagonal of Q0, variances per 10 ms (m^2/s^2, m^2/s^2, rad^2/s^2,
+                       N^2, N^2; a step adds Q0 dt / 10 ms): the fixed techniques hold it, the
+                       adaptive ones start from it (default: 0.0001,1e-05,1e-05,25000,25000)
   --r0 VX,R,AY         the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
                        m^2/s^4), the diagonal of R0 (default: 0.0025,1e-05,0.01, ESC-class;
                        never below a signal's quantisation noise, LSB^2/12)

@@ -122,7 +122,7 @@ class EvalReport(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             text = report(tmp, "--r0", "0.25,0.001,1", "--q0", "0.0001,1e-05,1e-05,25000,25000")
         self.assertIn("--q0 0.0001,1e-05,1e-05,25000,25000 --r0 0.25,0.001,1", text.splitlines()[2])
-        self.assertIn("Q0 = diag(0.0001,1e-05,1e-05,25000,25000) per step", text)
+        self.assertIn("Q0 = diag(0.0001,1e-05,1e-05,25000,25000) per 10 ms", text)
         self.assertIn("R0 = diag(0.25,0.001,1)", text)
         self.assertGreater(nis(self.text), 1.5)
         self.assertLess(nis(text), 0.3)

@@ -20,7 +20,7 @@ class DynamicEkf {
     for (int i = 0; i < 5; ++i) {
       x_(i) = c.x0[static_cast<std::size_t>(i)];
       P_(i, i) = c.p0[static_cast<std::size_t>(i)];
-      Q_(i, i) = c.q0[static_cast<std::size_t>(i)];
+      Q_(i, i) = c.q0[static_cast<std::size_t>(i)] * estimator::qPerStep(c);
     }
     for (int i = 0; i < 3; ++i) R_(i, i) = c.r0[static_cast<std::size_t>(i)];
   }

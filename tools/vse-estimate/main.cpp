@@ -47,9 +47,10 @@ Options:
   --q-form full|diagonal  how cm, and mlp with ukf, adapt Q: full, a full matrix (the paper's
                      form, the default), or diagonal, Q held diagonal, as mlp with ekf always
                      holds it (docs/estimator.md)
-  --q0 VX,VY,R,FXF,FXR  the diagonal of Q0, variances per step (m^2/s^2, m^2/s^2, rad^2/s^2,
-                     N^2, N^2), which the fixed techniques hold and the adaptive ones start
-                     from (default: the preset's, 0.0001,1e-05,1e-05,25000,25000; paper 0.64)
+  --q0 VX,VY,R,FXF,FXR  the diagonal of Q0, variances per 10 ms (m^2/s^2, m^2/s^2, rad^2/s^2,
+                     N^2, N^2; a step adds Q0 dt / 10 ms), which the fixed techniques hold and
+                     the adaptive ones start from (default: the preset's,
+                     0.0001,1e-05,1e-05,25000,25000; paper 0.64)
   --r0 VX,R,AY       the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
                      m^2/s^4), the diagonal of R0 (default: the preset's, 0.0025,1e-05,0.01,
                      ESC-class; the paper preset's is 0.64 each)

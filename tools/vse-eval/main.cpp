@@ -41,7 +41,7 @@ Options:
                    tunables']; 0,0 takes the inputs as exact, as the paper (vse-estimate --help)
   --q-form full|diagonal  how CM and the MLP-UKF adapt Q [full]; diagonal: held diagonal, as
                    the MLP-EKF always does (vse-estimate --help)
-  --q0 VX,VY,R,FXF,FXR  the filters' Q0 diagonal, per step [0.0001,1e-05,1e-05,25000,25000]
+  --q0 VX,VY,R,FXF,FXR  the filters' Q0 diagonal, per 10 ms [0.0001,1e-05,1e-05,25000,25000]
   --r0 VX,R,AY     the filters' R0 diagonal [0.0025,1e-05,0.01, the default tunables'; the
                    sensors' noise stays the simulator's] (vse-estimate --help)
   --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses the filters count
@@ -572,7 +572,7 @@ int main(int argc, char** argv) {
      << estimator::formatNumberList(config.input_noise).c_str()
      << " (rad, m/s^2; 0 = taken as exact)";
   if (tunables.q0)
-    md << "; Q0 = diag(" << estimator::formatNumberList(config.q0).c_str() << ") per step (--q0)";
+    md << "; Q0 = diag(" << estimator::formatNumberList(config.q0).c_str() << ") per 10 ms (--q0)";
   if (tunables.r0)
     md << "; R0 = diag(" << estimator::formatNumberList(estimator::effectiveR0(config)).c_str()
        << ") (--r0, against the simulated sensors' variances)";

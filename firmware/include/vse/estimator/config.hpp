@@ -17,14 +17,15 @@ namespace vse::estimator {
 //   resolution; R ceilings (2 m/s, 1 rad/s, 4 m/s^2 sigma) keep adaptation from switching a
 //   sensor off altogether; the paper's R0 = 0.64 lies inside them.
 // - Q floors keep every state's random walk alive (a zero Q lets P collapse and the filter stop
-//   listening). The force floor (31.6 N a step, 316 N per sqrt(s)) is what a brake or throttle
+//   listening). The force floor (31.6 N per 10 ms, 316 N per sqrt(s)) is what a brake or throttle
 //   application needs: at 0.1 N^2 the MLP-RAEKF drove the force Q there during a steady hold and
 //   then took some 2 s to follow a 2.8 kN brake step (matched J-turn, docs/results-commentary.md).
-//   Q ceilings are a per-step change no car reaches (1 m/s, 1 rad/s, 10 kN).
+//   Q ceilings are a change in 10 ms no car reaches (1 m/s, 1 rad/s, 10 kN). Both are given per
+//   FilterConfig::q_period and scaled to the step, as Q0 is.
 // - P ceilings: beyond them a state carries no information; they bound growth during long
 //   sensor outages without changing any realistic run.
 struct NoiseBounds {
-  std::array<double, 5> q_floor = {1e-8, 1e-9, 1e-9, 1e3, 1e3};  // per step, SI^2
+  std::array<double, 5> q_floor = {1e-8, 1e-9, 1e-9, 1e3, 1e3};  // per q_period, SI^2
   std::array<double, 5> q_ceiling = {1.0, 1.0, 1.0, 1e8, 1e8};
   std::array<double, 3> r_floor = {1e-6, 1e-8, 1e-6};
   std::array<double, 3> r_ceiling = {4.0, 1.0, 16.0};
@@ -49,11 +50,16 @@ struct UnscentedConfig {
 };
 
 struct FilterConfig {
-  double dt = 0.01;  // s, step period; Q is per step at this period
+  double dt = 0.01;  // s, step period
+  // s: Q0 and the Q floors and ceilings are variances per this much driving, and each step adds
+  // Q0 dt / q_period. A random walk's variance grows with time, not with steps: a filter that
+  // steps at 20 ms (a 50 Hz bus) or on a 12 ms IMU cycle keeps the same noise per second. At
+  // dt = q_period the factor is exactly 1.
+  double q_period = 0.01;
   std::array<double, 5> x0 = {30.0, 0.0, 0.0, 0.0, 0.0};
   std::array<double, 5> p0 = {1.0, 0.25, 0.01, 2.5e7, 2.5e7};  // diagonal of P0, SI^2
-  // Diagonal of Q0, variances per step (SI^2): the fixed techniques hold it, the adaptive ones
-  // start from it (and hold it adapting R only).
+  // Diagonal of Q0, variances per q_period (SI^2): the fixed techniques hold it (scaled to the
+  // step), the adaptive ones start from it (and hold it adapting R only).
   std::array<double, 5> q0 = {1e-4, 1e-5, 1e-5, 2.5e4, 2.5e4};
   // Diagonal of R0, the measurement variances (m^2/s^2, rad^2/s^2, m^2/s^4): the sensors' data
   // sheets; held there by default (adapt_measurement_noise). Raised to bounds.r_floor if below.
@@ -106,8 +112,13 @@ inline std::array<double, 3> effectiveR0(const FilterConfig& c) {
   return r;
 }
 
+// What a step's share of a variance given per q_period is: dt / q_period (1 at dt = q_period).
+inline double qPerStep(const FilterConfig& c) {
+  return c.dt / c.q_period;
+}
+
 // Default: x0 from the paper but no force guess; Q from the size of the linear-tire model's
-// error per 10 ms step (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors
+// error per 10 ms (Vy, r) and of a 15 kN/s force change; R from ESC-class sensors
 // (NOTES section 5: Vx 0.05 m/s, r 3.2e-3 rad/s, ay 0.1 m/s^2 sigma); UKF weights all positive
 // (alpha 1, kappa 0: W0m = 0, Wi = 0.1, W0c = 2). The adaptive techniques adapt Q only, and
 // every technique counts the input sensors' noise (FilterConfig::input_noise).

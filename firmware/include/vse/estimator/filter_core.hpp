@@ -54,13 +54,14 @@ class FilterCore {
     P0_.setZero();
     Q0_.setZero();
     R0_.setZero();
+    const double q_per_step = qPerStep(c);  // Q0 and its bounds are per q_period
     for (int i = 0; i < N; ++i) {
       const double s = Model::kStateScale[i];
       x0_(i) = T(c.x0[i] / s);
       P0_(i, i) = T(c.p0[i] / (s * s));
-      Q0_(i, i) = T(c.q0[i] / (s * s));
-      limits_.q_floor[i] = T(c.bounds.q_floor[i] / (s * s));
-      limits_.q_ceiling[i] = T(c.bounds.q_ceiling[i] / (s * s));
+      Q0_(i, i) = T(c.q0[i] * q_per_step / (s * s));
+      limits_.q_floor[i] = T(c.bounds.q_floor[i] * q_per_step / (s * s));
+      limits_.q_ceiling[i] = T(c.bounds.q_ceiling[i] * q_per_step / (s * s));
       p_ceiling_[i] = T(c.bounds.p_ceiling[i] / (s * s));
     }
     // R0 is never below its floor, which says what the sensor can resolve (NoiseBounds; the

@@ -21,7 +21,8 @@ namespace vse::estimator {
 // The text forms of the numeric tunables (FilterConfig):
 // - input_noise, "SD_DELTA,SD_AX": the one-sigma noise of the road-wheel angle (rad) and of ax
 //   (m/s^2), each finite and at least zero (zero: that input is taken as exact);
-// - q0, "VX,VY,R,FXF,FXR": the diagonal of Q0, variances per step (SI), each at least zero;
+// - q0, "VX,VY,R,FXF,FXR": the diagonal of Q0, variances per 10 ms (FilterConfig::q_period; SI),
+//   each at least zero;
 // - r0, "VX,R,AY": the diagonal of R0, the speed, yaw-rate and ay sensors' variances (SI), each
 //   above zero;
 // - stiffness_uncertainty: one fraction from 0 to 1.
@@ -29,7 +30,7 @@ namespace vse::estimator {
 // What the parsers accept, for the tools' error messages.
 inline constexpr const char* kInputNoiseForm = "SD_DELTA,SD_AX, two numbers >= 0";
 inline constexpr const char* kQ0Form =
-    "VX,VY,R,FXF,FXR, five variances per step >= 0 (m^2/s^2, m^2/s^2, rad^2/s^2, N^2, N^2)";
+    "VX,VY,R,FXF,FXR, five variances per 10 ms >= 0 (m^2/s^2, m^2/s^2, rad^2/s^2, N^2, N^2)";
 inline constexpr const char* kR0Form = "VX,R,AY, three variances > 0 (m^2/s^2, rad^2/s^2, m^2/s^4)";
 inline constexpr const char* kStiffnessUncertaintyForm = "a fraction from 0 to 1";
 
