@@ -5,7 +5,7 @@ the study's own tables: the column of the default setting, which the study runs,
 summary's figure, and the other columns come from other filters (they differ from it); with
 --q-form diagonal that column is the diagonal one; --stiffness-uncertainty reaches the study;
 and the noise-exact EKF's table agrees with the study, is consistent, and beats the default
-tunables.
+tunables, and the same EKF told the truth's forces beats both.
 
   test_eval_report.py BUILD_DIR
 """
@@ -137,7 +137,8 @@ class EvalReport(unittest.TestCase):
         ratios to the best of the grid. The reference must be what it claims: consistent (NEES
         within 20 % of 5 somewhere on the grid), and better than the default tunables over the
         whole run: its best beta and r RMSE are below the MLP-RAEKF's, and its r below the
-        study's fixed EKF's, on every manoeuvre."""
+        study's fixed EKF's, on every manoeuvre. The floor, the same EKF told the truth's axle
+        forces, knows more still: its beta and r are below the best of the grid."""
         summary = {}
         for r in rows(section(self.text, "Matched truth")):
             if len(r) == 10 and r[1] == "0.8":
@@ -157,6 +158,9 @@ class EvalReport(unittest.TestCase):
             self.assertGreater(min(ratios), 1.0, r)
             self.assertLess(min(yaw), summary[(r[0], "EKF")][1], r)
             self.assertEqual(len(r[6].split(" / ")), 2, r)
+            told = [float(v) for v in r[7].split(" / ")]
+            self.assertLess(told[0], min(beta), r)
+            self.assertLess(told[1], min(yaw), r)
 
 
 if __name__ == "__main__":

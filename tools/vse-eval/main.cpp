@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "forces_known_ekf.hpp"
 #include "maneuver.hpp"
 #include "metrics.hpp"
 #include "run_estimator.hpp"
@@ -390,19 +391,27 @@ void writeNoiseExactTable(std::ostream& md, const Results& res, int seeds,
         "error. The MLP-RAEKF is the study's (default tunables); its ratios are to the best of "
         "the scan (for β and for r separately, by whole-run RMSE), over the whole run and from "
      << kSettledFrom
-     << " s on, once its adaptation has started and its window has filled. Mean over the " << seeds
-     << " seeds.\n\n"
+     << " s on, once its adaptation has started and its window has filled. The last column is a "
+        "floor under every filter: the noise-exact EKF told the truth's axle forces at every "
+        "step (tools/vse-eval/forces_known_ekf.hpp), states the others must estimate from the "
+        "speed and ay alone. Mean over the "
+     << seeds << " seeds.\n\n"
      << "| manoeuvre | noise-exact EKF β RMSE, force Q " << grid
      << " (rad) | noise-exact EKF r RMSE, same (rad/s) | noise-exact EKF NEES, same | MLP-RAEKF "
         "β / r | MLP-RAEKF over the best noise-exact, β / r | the same from "
-     << kSettledFrom << " s on |\n"
-     << "|---|---|---|---|---|---|---|\n";
+     << kSettledFrom << " s on | told the forces: β / r |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   for (int m = 0; m < 5; ++m) {
     // sums[c]: configuration c (the grid, then the MLP-RAEKF), mean over the seeds
     std::vector<std::array<double, kReferenceMetrics>> sums(kForceQs + 1);
+    double told[2] = {0.0, 0.0};  // beta, r RMSE of the EKF told the forces, mean over the seeds
     for (int k = 0; k < seeds; ++k) {
       const Scenario s = simulateScenario(kManeuvers[m], kFrictions[0], tools::TruthMode::kMatched,
                                           static_cast<std::uint64_t>(k + 1), car);
+      const tools::ForcesKnownRun floor =
+          tools::runForcesKnownEkf(s.log, s.truth, noiseExactConfig(study, kForceQGrid[0]));
+      told[0] += tools::rmse(floor.beta, s.beta_true) / seeds;
+      told[1] += tools::rmse(floor.r, s.r_true) / seeds;
       for (std::size_t c = 0; c <= kForceQs; ++c) {
         const auto x = referenceMetrics(
             c < kForceQs ? evaluate(s, kTechniques[0], noiseExactConfig(study, kForceQGrid[c]))
@@ -426,7 +435,8 @@ void writeNoiseExactTable(std::ostream& md, const Results& res, int seeds,
     md << "| " << kManeuvers[m] << " | " << cells[0] << " | " << cells[1] << " | " << cells[2]
        << " | " << sci(mlp[kBeta]) << " / " << sci(mlp[kYawRate]) << " | " << ratio(kBeta, kBeta)
        << " / " << ratio(kYawRate, kYawRate) << " | " << ratio(kBetaSettled, kBeta) << " / "
-       << ratio(kYawRateSettled, kYawRate) << " |\n";
+       << ratio(kYawRateSettled, kYawRate) << " | " << sci(told[0]) << " / " << sci(told[1])
+       << " |\n";
   }
 }
 
