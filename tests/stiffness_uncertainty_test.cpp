@@ -1,8 +1,8 @@
 // The stiffness-uncertainty term (FilterConfig::stiffness_uncertainty,
 // FilterCore::addStiffnessNoise) through the real interfaces: one predict adds exactly
-// Gc s^2 Gc' to P in both filters, and on the Magic Formula sine, where the MLP-RAEKF's sideslip
-// sigma is far too small without it (docs/results-commentary.md), the term makes that sigma
-// honest without costing accuracy.
+// Gc s^2 Gc' (q_period / dt) to P in both filters, at 10 and 20 ms, and on the Magic Formula sine,
+// where the MLP-RAEKF's sideslip sigma is far too small without it (docs/results-commentary.md),
+// the term makes that sigma honest without costing accuracy.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -20,10 +20,12 @@ using namespace vse;
 constexpr double kStiffnessSd = 0.05;
 
 // One predict (no measurement) from a cornering state, with the term and without: the two P
-// differ by the term alone, evaluated at the prior with that step's context.
+// differ by the term alone, evaluated at the prior with that step's context, times
+// q_period / dt (exactly 1 at the default step).
 template <typename Filter>
-void expectOnePredictAddsTheTerm() {
+void expectOnePredictAddsTheTerm(double dt) {
   estimator::FilterConfig without = estimator::defaultConfig();
+  without.dt = dt;
   without.x0 = {25.0, 0.3, 0.2, 500.0, -300.0};
   estimator::FilterConfig with = without;
   with.stiffness_uncertainty = kStiffnessSd;
@@ -40,7 +42,8 @@ void expectOnePredictAddsTheTerm() {
   for (int i = 0; i < 5; ++i) x0(i) = with.x0[static_cast<std::size_t>(i)];
   const auto context = model.context(u, x0(0), model::LateralMode::kDynamic);
   const auto G = model.stiffnessJacobian(context, x0, a.dt());
-  const Eigen::Matrix<double, 5, 5> expected = kStiffnessSd * kStiffnessSd * G * G.transpose();
+  const Eigen::Matrix<double, 5, 5> expected =
+      kStiffnessSd * kStiffnessSd * (with.q_period / dt) * G * G.transpose();
   const Eigen::Matrix<double, 5, 5> added = a.covariance() - b.covariance();
   ASSERT_GT(expected(1, 1), 0.0) << "the tires carry a lateral force here";
   for (int i = 0; i < 5; ++i) {
@@ -53,11 +56,11 @@ void expectOnePredictAddsTheTerm() {
 }
 
 TEST(StiffnessUncertainty, OnePredictAddsTheTermInTheEkf) {
-  expectOnePredictAddsTheTerm<estimator::FixedEkf<double>>();
+  for (const double dt : {0.01, 0.02}) expectOnePredictAddsTheTerm<estimator::FixedEkf<double>>(dt);
 }
 
 TEST(StiffnessUncertainty, OnePredictAddsTheTermInTheUkf) {
-  expectOnePredictAddsTheTerm<estimator::FixedUkf<double>>();
+  for (const double dt : {0.01, 0.02}) expectOnePredictAddsTheTerm<estimator::FixedUkf<double>>(dt);
 }
 
 struct Figures {

@@ -73,11 +73,13 @@ struct FilterConfig {
   // Zero switches a term off; the paper treats the inputs as exact (paperConfig).
   std::array<double, 2> input_noise = {1e-4, 0.1};
   // Relative one-sigma of the axle cornering stiffnesses (0.05: known to 5 %), counted as process
-  // noise in the same way: each predict adds Gc diag(s^2, s^2) Gc', Gc = df/d(dC/C)
-  // (FilterCore::addStiffnessNoise). A real tire is not the model's linear one; the innovations
-  // do not show that error (it hides in a biased Vy), so no adaptation can find it, and the
-  // MLP-RAEKF's sideslip sigma came out 3.4 times too small with Magic Formula tires
-  // (docs/results-commentary.md). Zero (the default) leaves the term out.
+  // noise in the same way: each predict adds Gc diag(s^2, s^2) Gc' q_period / dt, Gc =
+  // df/d(dC/C) (FilterCore::addStiffnessNoise). Gc grows with dt, and unlike a sensor's noise the
+  // model's error does not average out over more samples, so the factor q_period / dt keeps its
+  // variance per second independent of the step, as Q's is. A real tire is not the model's linear
+  // one; the innovations do not show that error (it hides in a biased Vy), so no adaptation can
+  // find it, and the MLP-RAEKF's sideslip sigma came out 3.4 times too small with Magic Formula
+  // tires (docs/results-commentary.md). Zero (the default) leaves the term out.
   double stiffness_uncertainty = 0.0;
   double cm_forgetting = 0.997;  // b of eq 53
   // CM (eq 55) and the MLP-UKF's EM form (eq 67) adapt Q as a full matrix (the paper's form), or

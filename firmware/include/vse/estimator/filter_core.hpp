@@ -79,7 +79,7 @@ class FilterCore {
       input_sd_[j] = T(c.input_noise[j]);
       input_noise_ = input_noise_ || c.input_noise[j] != 0.0;
     }
-    stiffness_sd_ = T(c.stiffness_uncertainty);
+    stiffness_sd_ = T(c.stiffness_uncertainty * std::sqrt(1.0 / q_per_step));  // exactly s at 10 ms
     limits_.adapt_q = c.adapt_process_noise;
     limits_.adapt_r = c.adapt_measurement_noise;
     limits_.q_diagonal = c.diagonal_q;
