@@ -166,6 +166,7 @@ add_test(NAME eval_regression_subset
 
 # The bus firmware: codec, E2E, candump, and the loop on the in-memory bus and replay backend.
 add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp
+                                  firmware_fuzz_test.cpp input_decoder_test.cpp
                                   sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp)
 target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
 target_compile_definitions(vse_firmware_tests PRIVATE VSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -174,8 +174,11 @@ TEST_F(FirmwareLoopTest, BadFramesAreRejectedUnderTheirReasonAndTheEstimateGoesO
   CanFrame range = car.encoder.imu(0.1, 2.0, 0.0);
   vse::can::insertRaw(range.data, p::kVseImu.signal(p::vse_imu::kLateralAccel), 31000);  // 31 m/s^2
   vse::can::e2eProtect(p::kVseImu.data_id, range.data[1] & 0x0F, range.data, 8);
+  // A handwheel angle 300 deg from the last one 10 ms later: no driver steers at 30,000 deg/s.
+  const CanFrame jump = car.encoder.steering(300.0 * vse::app::kDegToRad);
   bus.inject(sna, t);
   bus.inject(range, t);
+  bus.inject(jump, t);
   clock.sleepUntil(t + 5 * kMs);
   loop.cycle();
   sent.collect(bus);
@@ -192,8 +195,9 @@ TEST_F(FirmwareLoopTest, BadFramesAreRejectedUnderTheirReasonAndTheEstimateGoesO
   EXPECT_EQ(c.rejectedFor(RejectReason::kSequence), 1u);
   EXPECT_EQ(c.rejectedFor(RejectReason::kInvalid), 1u);
   EXPECT_EQ(c.rejectedFor(RejectReason::kRange), 1u);
+  EXPECT_EQ(c.rejectedFor(RejectReason::kRate), 1u);
   EXPECT_TRUE(c.balanced());
-  EXPECT_EQ(c.received, c.accepted + 9u);
+  EXPECT_EQ(c.received, c.accepted + 10u);
   EXPECT_NEAR(loop.last().vx, 20.0, 0.05);
   EXPECT_TRUE(validity(loop) & vse::app::kValidEstimate);
 }

@@ -43,6 +43,7 @@ struct LoopConfig {
   double stale_cycles = 2.5;
   std::int64_t input_hold_ns = 200'000'000;
   std::uint8_t e2e_max_delta = 3;          // counter jumps up to this are OK-some-lost
+  InputPlausibility plausibility;          // inputs' maximum rates (input_decoder.hpp)
   std::int64_t poll_ns = 1'000'000;        // per-IMU-frame mode: wait when nothing is pending
   std::size_t max_frames_per_cycle = 256;  // bounds a cycle's work on a flooded bus
   OffsetConfig offsets;
@@ -77,7 +78,7 @@ class FirmwareLoop {
         config_(config),
         filter_config_(withQuantisationFloors(filter_config, protocol)),
         filter_(filter_config_),
-        decoder_(protocol, config.e2e_max_delta),
+        decoder_(protocol, config.e2e_max_delta, config.plausibility),
         offsets_(config.offsets, filter_config.vehicle.lf + filter_config.vehicle.lr,
                  cycleNs(protocol, Quantity::kYawRate) * 1e-9),
         technique_(technique.code()) {

@@ -13,6 +13,7 @@ enum class RejectReason : std::uint8_t {
   kSequence,    // E2E WRONG_SEQUENCE: counter jumped too far
   kInvalid,     // a signal carries its "not available" value (the bus's NaN)
   kRange,       // a signal outside its DBC range
+  kRate,        // an input moved further since its last accepted value than it physically can
   kUnknownId,   // a standard id the firmware does not use
   kExtended,    // an extended-id frame (the protocol has none)
   kRemote,      // a remote-request frame
@@ -21,8 +22,8 @@ enum class RejectReason : std::uint8_t {
 };
 
 inline constexpr const char* kRejectReasonNames[] = {
-    "crc",   "length",     "repeated", "sequence", "invalid",
-    "range", "unknown_id", "extended", "remote",   "error_frame"};
+    "crc",  "length",     "repeated", "sequence", "invalid",    "range",
+    "rate", "unknown_id", "extended", "remote",   "error_frame"};
 static_assert(sizeof(kRejectReasonNames) / sizeof(kRejectReasonNames[0]) ==
               static_cast<int>(RejectReason::kCount));
 

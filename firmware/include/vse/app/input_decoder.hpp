@@ -1,6 +1,15 @@
 // Classifies, checks and decodes received frames, and latches the latest accepted sample of
 // every input quantity with its time. One verdict per frame, so that every frame is counted
 // once: accepted, or rejected under exactly one reason.
+//
+// Rate plausibility: a measurement the filter can gate (its NIS test), but an input it cannot:
+// a corrupted steering angle that passes the frame's checks (many cars send it unprotected)
+// would drive the model directly. So a quantity with a maximum rate (InputPlausibility) is
+// rejected (kRate) when it lies further from its last accepted value than that rate allows in
+// the time since, or in one cycle of its message if that is longer (frames come in bursts). A
+// value that really jumped (a sensor re-zeroed) is followed after kRateReanchor rejections in a
+// row, not locked out; after kRateReferenceAge without an accepted value there is nothing to
+// compare with.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +29,17 @@ struct LatchedSample {
   std::uint32_t sequence = 0;  // accepted frames so far (0: never received)
 };
 
+// Maximum rates of change, SI per second; 0: not checked. By default only the handwheel angle's:
+// 2500 deg/s, beyond any driver (emergency steering reaches about 1000-1500 deg/s, the NHTSA
+// J-turn's robot 1000) and any electric power steering. ax is not checked: a real accelerometer
+// on a rough road steps by several m/s^2 from one frame to the next (3.4 m/s^2 in 11 ms in
+// the RAV4 log), so a limit that never refuses a real value would refuse little else.
+struct InputPlausibility {
+  double max_rate[kQuantityCount] = {2500.0 * kDegToRad, 0.0, 0.0, 0.0, 0.0};
+};
+inline constexpr int kRateReanchor = 3;
+inline constexpr std::int64_t kRateReferenceAge = 500'000'000;  // ns
+
 struct FrameVerdict {
   bool accepted = false;
   RejectReason reason = RejectReason::kCount;
@@ -29,8 +49,9 @@ struct FrameVerdict {
 
 class InputDecoder {
  public:
-  explicit constexpr InputDecoder(const InputProtocol& protocol, std::uint8_t e2e_max_delta = 3)
-      : protocol_(protocol) {
+  explicit constexpr InputDecoder(const InputProtocol& protocol, std::uint8_t e2e_max_delta = 3,
+                                  const InputPlausibility& plausibility = {})
+      : protocol_(protocol), plausibility_(plausibility) {
     for (auto& r : receivers_) r = can::E2eReceiver(e2e_max_delta);
   }
 
@@ -102,7 +123,13 @@ class InputDecoder {
       carries[q] = true;
     }
     for (int q = 0; q < kQuantityCount; ++q) {
+      if (carries[q] && !plausibleRate(q, sums[q], time_ns, m.cycle_ms)) {
+        return reject(v, RejectReason::kRate);
+      }
+    }
+    for (int q = 0; q < kQuantityCount; ++q) {
       if (!carries[q]) continue;
+      rate_rejections_[q] = 0;
       LatchedSample& l = latch_[q];
       l.value = sums[q];
       l.time_ns = time_ns;
@@ -115,12 +142,30 @@ class InputDecoder {
     return v;
   }
 
+  // Whether quantity q may take `value` at `time_ns` (the header's rate plausibility). Counts a
+  // refusal towards the re-anchoring.
+  bool plausibleRate(int q, double value, std::int64_t time_ns, std::uint16_t cycle_ms) {
+    const double max_rate = plausibility_.max_rate[q];
+    const LatchedSample& l = latch_[q];
+    if (max_rate <= 0.0 || l.sequence == 0) return true;
+    const std::int64_t age = time_ns > l.time_ns ? time_ns - l.time_ns : l.time_ns - time_ns;
+    if (age > kRateReferenceAge || rate_rejections_[q] >= kRateReanchor) return true;
+    const std::int64_t cycle = static_cast<std::int64_t>(cycle_ms > 0 ? cycle_ms : 10) * 1'000'000;
+    const double seconds = static_cast<double>(age > cycle ? age : cycle) * 1e-9;
+    const double change = value > l.value ? value - l.value : l.value - value;
+    if (change <= max_rate * seconds) return true;
+    ++rate_rejections_[q];
+    return false;
+  }
+
   static FrameVerdict reject(FrameVerdict v, RejectReason r) {
     v.reason = r;
     return v;
   }
 
   InputProtocol protocol_;
+  InputPlausibility plausibility_;
+  std::uint8_t rate_rejections_[kQuantityCount] = {};  // in a row, per quantity
   can::E2eReceiver receivers_[kMaxInputMessages];
   LatchedSample latch_[kQuantityCount];
   std::int64_t last_accepted_ns_[kMaxInputMessages] = {};

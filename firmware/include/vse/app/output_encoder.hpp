@@ -43,7 +43,7 @@ struct EstimateSnapshot {
 };
 
 inline constexpr int kOutputFrames = 6;
-inline constexpr int kDiagPages = 10;
+inline constexpr int kDiagPages = 11;
 
 class OutputEncoder {
  public:
@@ -171,8 +171,12 @@ class OutputEncoder {
       case 8:
         putPage<d::kTxDropped, d::kRxOverflow>(w, page_, c.send_dropped, bus.rx_overflow);
         break;
-      default:
+      case 9:
         putPage<d::kBusErrors, d::kBusReopens>(w, page_, bus.bus_errors, bus.reopens);
+        break;
+      default:
+        w.put<protocol::kVseDiag, d::kPage>(page_);
+        w.put<protocol::kVseDiag, d::kRejectedRate>(r(RejectReason::kRate) % (1u << 24));
         break;
     }
     finish(f, protocol::kVseDiag, w);
