@@ -31,8 +31,7 @@ namespace p = vse::protocol;
 
 using Bus = vse::hal::MemoryBus<64>;
 using Loop = FirmwareLoop<Bus, ManualClock, vse::estimator::MlpRaekf<double>>;
-constexpr vse::estimator::Technique kMlpRaekf{vse::estimator::FilterKind::kEkf,
-                                              vse::estimator::AdaptKind::kMlp};
+using vse::test::kMlpRaekf;
 constexpr const vse::can::MessageDef* kInputs[] = {&p::kVseSteering, &p::kVseImu, &p::kVseSpeed};
 
 // mt19937_64's sequence is fixed by the standard, so the storm is the same on every platform

@@ -25,8 +25,7 @@ namespace p = vse::protocol;
 
 using Bus = MemoryBus<64>;
 using Loop = FirmwareLoop<Bus, ManualClock, vse::estimator::MlpRaekf<double>>;
-constexpr vse::estimator::Technique kMlpRaekf{vse::estimator::FilterKind::kEkf,
-                                              vse::estimator::AdaptKind::kMlp};
+using vse::test::kMlpRaekf;
 
 class FirmwareLoopTest : public ::testing::Test {
  protected:

@@ -15,6 +15,8 @@
 namespace vse::test {
 
 inline constexpr std::int64_t kMs = 1'000'000;
+inline constexpr estimator::Technique kMlpRaekf{estimator::FilterKind::kEkf,
+                                                estimator::AdaptKind::kMlp};
 
 // A steady left turn at `speed` and `yaw_rate`, with the paper's steering ratio.
 struct SteadyTurn {
