@@ -232,6 +232,12 @@ add_test(NAME firmware_profile_tunables_reach_the_filter
     "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
     -DPROFILE=${PROJECT_SOURCE_DIR}/firmware/profiles/vse.profile
     -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_profile_tunables.cmake)
+# A quantity's max_rate in a profile reaches the loop's rate check.
+add_test(NAME firmware_profile_rate_limit_reaches_the_loop
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu"
+    -DPROFILE=${PROJECT_SOURCE_DIR}/firmware/profiles/vse.profile
+    -DOUTPUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_profile_rate_limit.cmake)
 add_test(NAME firmware_cli_missing_log COMMAND ${firmware} --replay /nonexistent.log)
 set_tests_properties(firmware_cli_missing_log PROPERTIES WILL_FAIL TRUE)
 # No CAN in this kernel (or no such interface): a clear message and a failing exit code.

@@ -358,7 +358,36 @@ INSTANTIATE_TEST_SUITE_P(
                        "[filter]\nstiffness_uncertainty = 5%\n\n[offsets]",
                        "[filter]: stiffness_uncertainty '5%': expected a fraction from 0 to 1"},
         ProfileMistake{"bad input noise", "[offsets]", "[filter]\ninput_noise = 0.1\n\n[offsets]",
-                       "input_noise '0.1': expected SD_DELTA,SD_AX, two numbers >= 0"}));
+                       "input_noise '0.1': expected SD_DELTA,SD_AX, two numbers >= 0"},
+        ProfileMistake{"bad rate limit", "unit = deg\nsign = +1",
+                       "unit = deg\nsign = +1\nmax_rate = -5",
+                       "[steering_wheel_angle]: max_rate '-5': expected a number >= 0 (deg per "
+                       "second; 0: not checked)"}));
+
+// A quantity's `max_rate`, in its section's unit per second, becomes the loop's rate limit in SI;
+// without it the built-in limits stand (vse/app/input_decoder.hpp).
+TEST(VehicleProfile, AQuantitysMaxRateSetsItsRateCheck) {
+  const vse::app::InputPlausibility built_in;
+  VehicleProfile p;
+  std::string error;
+  ASSERT_TRUE(vse::profile::loadProfile(kRav4Profile, p, error)) << error;
+  for (int q = 0; q < vse::app::kQuantityCount; ++q) {
+    EXPECT_EQ(p.plausibility.max_rate[q], built_in.max_rate[q]) << q;
+  }
+  std::string text = readFile(kRav4Profile);
+  const std::string steering = "unit = deg\nsign = +1";
+  const std::string accel = "signals = ACCEL_X\nunit = m/s^2\nsign = -1";
+  ASSERT_NE(text.find(steering), std::string::npos);
+  ASSERT_NE(text.find(accel), std::string::npos);
+  text.replace(text.find(steering), steering.size(), steering + "\nmax_rate = 1000");
+  text.replace(text.find(accel), accel.size(), accel + "\nmax_rate = 400");
+  ASSERT_TRUE(vse::profile::parseProfile(text, kRav4Profile, p, error)) << error;
+  using vse::app::Quantity;
+  EXPECT_DOUBLE_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kSteeringWheelAngle)],
+                   1000.0 * vse::app::kDegToRad);
+  EXPECT_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kLongitudinalAccel)], 400.0);
+  EXPECT_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kYawRate)], 0.0);
+}
 
 TEST(VehicleProfile, MissingFilesAndSections) {
   VehicleProfile p;

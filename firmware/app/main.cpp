@@ -283,6 +283,7 @@ int main(int argc, char** argv) {
     protocol = profile.protocol;
     filter_config.vehicle = profile.vehicle;
     loop_config.offsets = profile.offsets;
+    loop_config.plausibility = profile.plausibility;
     profile.tunables.applyTo(filter_config);
   }
   o.tunables.applyTo(filter_config);  // over the profile's [filter]

@@ -231,7 +231,7 @@ bool Parser::terms(const Section& s, const Entry& e, const DbcMessage& m, std::v
 }
 
 bool Parser::quantity(const QuantitySpec& spec, const Section& s) {
-  if (!onlyKeys(s, {"message", "signals", "unit", "sign"})) return false;
+  if (!onlyKeys(s, {"message", "signals", "unit", "sign", "max_rate"})) return false;
   const Entry* msg = required(s, "message", "NAME");
   const Entry* sigs = msg ? required(s, "signals", "SIGNAL [+ SIGNAL ...]") : nullptr;
   const Entry* unit = sigs ? required(s, "unit", unitList(spec)) : nullptr;
@@ -259,6 +259,16 @@ bool Parser::quantity(const QuantitySpec& spec, const Section& s) {
   if (sgn == 0)
     return fail(sign->line, "[" + std::string(s.kind) + "]: sign '" + std::string(sign->value) +
                                 "': expected +1 or -1");
+  // `max_rate = R`: the quantity's rate check (vse/app/input_decoder.hpp), R in its unit per
+  // second, 0 for none; without the key, the built-in limit stands.
+  if (const Entry* rate = s.find("max_rate")) {
+    double r = 0;
+    if (!toNumber(rate->value, r) || !(r >= 0.0) || !std::isfinite(r))
+      return fail(rate->line, "[" + std::string(s.kind) + "]: max_rate '" +
+                                  std::string(rate->value) + "': expected a number >= 0 (" +
+                                  std::string(unit->value) + " per second; 0: not checked)");
+    out_.plausibility.max_rate[static_cast<int>(spec.quantity)] = r * u->to_si;
+  }
   int message = -1;
   for (std::size_t i = 0; i < used_.size(); ++i) {
     if (used_[i] == m) message = static_cast<int>(i);

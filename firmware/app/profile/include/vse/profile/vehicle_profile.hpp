@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vse/app/input_decoder.hpp"
 #include "vse/app/input_protocol.hpp"
 #include "vse/app/sensor_offsets.hpp"
 #include "vse/can/signal.hpp"
@@ -38,6 +39,8 @@ class VehicleProfile {
   // tunables; the command line's options override them.
   estimator::TunableOptions tunables;
   app::InputProtocol protocol{};
+  // The inputs' maximum rates (a quantity section's `max_rate`, in its unit per second), SI.
+  app::InputPlausibility plausibility{};
 
   // What protocol.messages[i].message points at: the DBC's message with the profile's
   // protection and cycle time, and its signal table.
