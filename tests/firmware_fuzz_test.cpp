@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "firmware_test_support.hpp"
+#include "metrics.hpp"
 #include "vse/hal/candump.hpp"
 #include "vse/profile/vehicle_profile.hpp"
 
@@ -230,20 +231,14 @@ Rav4Run replayRav4(Storm* storm) {
   return run;
 }
 
-double rmsDifference(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - b[i]) * (a[i] - b[i]);
-  return std::sqrt(s / static_cast<double>(a.size()));
-}
-
 TEST(FirmwareLoopFuzz, TheRav4LogWithAFifthOfItsFramesDamagedStaysCloseToTheCleanRun) {
   const Rav4Run clean = replayRav4(nullptr);
   Storm storm(42);
   const Rav4Run damaged = replayRav4(&storm);
   ASSERT_EQ(clean.vx.size(), damaged.vx.size());
   const auto& c = damaged.counters;
-  const double vx_diff = rmsDifference(clean.vx, damaged.vx);
-  const double r_diff = rmsDifference(clean.yaw_rate, damaged.yaw_rate);
+  const double vx_diff = vse::tools::rmse(damaged.vx, clean.vx);
+  const double r_diff = vse::tools::rmse(damaged.yaw_rate, clean.yaw_rate);
   std::printf(
       "RAV4, a fifth damaged: received %u, accepted %u (clean %u), rejected crc %u, length %u, "
       "unknown id %u, range %u, rate %u (clean %u), invalid %u, sequence %u; resets %u; against "

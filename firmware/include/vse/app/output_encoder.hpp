@@ -123,13 +123,17 @@ class OutputEncoder {
     w.store(f.data);
   }
 
-  // One page of the multiplexed diagnostic frame: its number and two counters, which go out
-  // modulo 2^24 (the DBC says so).
-  template <std::uint8_t A, std::uint8_t B>
-  static void putPage(can::PayloadWord& w, std::uint8_t page, std::uint32_t a, std::uint32_t b) {
+  // One page of the multiplexed diagnostic frame: its number and one or two counters, which go
+  // out modulo 2^24 (the DBC says so).
+  template <std::uint8_t A>
+  static void putPage(can::PayloadWord& w, std::uint8_t page, std::uint32_t a) {
     namespace d = vse::protocol::vse_diag;
     w.put<protocol::kVseDiag, d::kPage>(page);
     w.put<protocol::kVseDiag, A>(a % (1u << 24));
+  }
+  template <std::uint8_t A, std::uint8_t B>
+  static void putPage(can::PayloadWord& w, std::uint8_t page, std::uint32_t a, std::uint32_t b) {
+    putPage<A>(w, page, a);
     w.put<protocol::kVseDiag, B>(b % (1u << 24));
   }
 
@@ -175,8 +179,7 @@ class OutputEncoder {
         putPage<d::kBusErrors, d::kBusReopens>(w, page_, bus.bus_errors, bus.reopens);
         break;
       default:
-        w.put<protocol::kVseDiag, d::kPage>(page_);
-        w.put<protocol::kVseDiag, d::kRejectedRate>(r(RejectReason::kRate) % (1u << 24));
+        putPage<d::kRejectedRate>(w, page_, r(RejectReason::kRate));
         break;
     }
     finish(f, protocol::kVseDiag, w);
