@@ -134,10 +134,15 @@ TEST(FirmwareLoopFuzz, AStormOfBadFramesIsCountedAndNeverBreaksTheEstimate) {
       c.rejectedFor(RejectReason::kUnknownId), c.rejectedFor(RejectReason::kExtended),
       c.rejectedFor(RejectReason::kRemote), c.rejectedFor(RejectReason::kErrorFrame),
       loop.last().reset_count);
-  // The storm reached every reason a frame can be refused for, and some of its frames, with a
-  // right CRC and plausible signals, got through as a faulty sensor's would.
+  // The storm reached every reason a frame can be refused for but the flood check, which only
+  // unprotected messages get (the RAV4 tests below), and some of its frames, with a right CRC
+  // and plausible signals, got through as a faulty sensor's would.
   for (int r = 0; r < static_cast<int>(RejectReason::kCount); ++r) {
-    EXPECT_GT(c.rejected[r], 0u) << vse::app::kRejectReasonNames[r];
+    if (r == static_cast<int>(RejectReason::kFlood)) {
+      EXPECT_EQ(c.rejected[r], 0u) << "every message here is protected";
+    } else {
+      EXPECT_GT(c.rejected[r], 0u) << vse::app::kRejectReasonNames[r];
+    }
   }
   EXPECT_GT(c.accepted, 3u * (100u + kStormCycles) / 2u)
       << "the receivers resynchronise after the storm's frames that get through";
@@ -170,15 +175,23 @@ void damage(vse::hal::CanFrame& f, Storm& storm, const vse::app::InputProtocol& 
   }
 }
 
+// How replayRav4 damages the frames it picks.
+enum class Damage {
+  kMixed,         // damage(): a bit, the length, another input's id or the bytes
+  kAsKinematics,  // any frame, its bytes and length kept, sent at KINEMATICS' id
+};
+
 struct Rav4Run {
   std::vector<double> vx, yaw_rate;  // one per cycle
+  std::vector<std::uint8_t> validity;
   vse::app::FrameCounters counters;
   std::uint32_t resets = 0;
 };
 
 // The RAV4 log through the profile's loop, cycle by cycle (each 10 ms cycle after its frames),
-// with every fifth frame or so damaged when `storm` is given.
-Rav4Run replayRav4(Storm* storm) {
+// with every fifth frame or so damaged when `storm` is given, from `from_s` to `to_s` of the log.
+Rav4Run replayRav4(Storm* storm, Damage how = Damage::kMixed, double from_s = 0.0,
+                   double to_s = 1e9) {
   const std::string root = VSE_SOURCE_DIR;
   vse::profile::VehicleProfile profile;
   std::string error;
@@ -204,13 +217,23 @@ Rav4Run replayRav4(Storm* storm) {
   config.vehicle = profile.vehicle;
   profile.tunables.applyTo(config);
   Rav4Loop loop(bus, clock, loop_config, config, kMlpRaekf, profile.protocol);
+  const std::uint32_t kinematics_id =
+      profile.protocol.messages[profile.protocol.messageOf(vse::app::Quantity::kYawRate)]
+          .message->id;
   Rav4Run run;
   std::uint32_t injected = 0;
   std::size_t next = 0;
   for (std::int64_t t = start + 10 * kMs; next < log.size(); t += 10 * kMs) {
     for (; next < log.size() && log[next].timestamp_ns < t; ++next) {
       vse::hal::CanFrame f = log[next].frame;
-      if (storm != nullptr && storm->below(5) == 0) damage(f, *storm, profile.protocol);
+      const double at_s = static_cast<double>(log[next].timestamp_ns - start) * 1e-9;
+      if (storm != nullptr && at_s >= from_s && at_s < to_s && storm->below(5) == 0) {
+        if (how == Damage::kMixed) {
+          damage(f, *storm, profile.protocol);
+        } else {
+          f.id = kinematics_id;
+        }
+      }
       EXPECT_TRUE(bus.inject(f, log[next].timestamp_ns));
       ++injected;
     }
@@ -225,6 +248,7 @@ Rav4Run replayRav4(Storm* storm) {
     }
     run.vx.push_back(loop.last().vx);
     run.yaw_rate.push_back(loop.last().yaw_rate);
+    run.validity.push_back(loop.last().validity);
   }
   run.counters = loop.counters();
   run.resets = loop.last().reset_count;
@@ -259,6 +283,48 @@ TEST(FirmwareLoopFuzz, TheRav4LogWithAFifthOfItsFramesDamagedStaysCloseToTheClea
   EXPECT_EQ(damaged.resets, 0u);
   EXPECT_LT(vx_diff, 0.1);  // m/s
   EXPECT_LT(r_diff, 5e-3);  // rad/s (0.3 deg/s)
+}
+
+// From 20 to 40 s of the log, a fifth of all frames (any id, bytes and length kept) are sent at
+// KINEMATICS' id, more than twice its own frames: another sender on an unprotected id. Its
+// frames cannot be told from the car's, so the flood check refuses them all; the estimate must
+// say so (IMU stale, not valid) instead of fusing foreign bytes, and be back once it ends.
+TEST(FirmwareLoopFuzz, AFloodAtAnUnprotectedIdIsRefusedAndFlaggedAndLeftBehind) {
+  const Rav4Run clean = replayRav4(nullptr);
+  Storm storm(42);
+  const Rav4Run flooded = replayRav4(&storm, Damage::kAsKinematics, 20.0, 40.0);
+  ASSERT_EQ(clean.vx.size(), flooded.vx.size());
+  const auto& c = flooded.counters;
+  const auto cycleAt = [](double s) { return static_cast<std::size_t>(s * 100.0); };
+  const auto tail = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(cycleAt(45.0)), v.end());
+  };
+  const double vx_after = vse::tools::rmse(tail(flooded.vx), tail(clean.vx));
+  const double r_after = vse::tools::rmse(tail(flooded.yaw_rate), tail(clean.yaw_rate));
+  std::size_t flagged = 0;
+  for (std::size_t k = cycleAt(20.5); k < cycleAt(40.0); ++k) {
+    const std::uint8_t v = flooded.validity[k];
+    if ((v & vse::app::kValidImuFresh) == 0 && (v & vse::app::kValidEstimate) == 0) ++flagged;
+  }
+  std::printf(
+      "RAV4, 20-40 s flooded at KINEMATICS: received %u, accepted %u (clean %u), rejected flood "
+      "%u, length %u, rate %u; cycles flagged %zu of %zu; from 45 s against the clean run Vx %.3g "
+      "m/s RMS, r %.3g rad/s RMS\n",
+      c.received, c.accepted, clean.counters.accepted, c.rejectedFor(RejectReason::kFlood),
+      c.rejectedFor(RejectReason::kLength), c.rejectedFor(RejectReason::kRate), flagged,
+      cycleAt(40.0) - cycleAt(20.5), vx_after, r_after);
+  EXPECT_EQ(c.received, clean.counters.received);
+  EXPECT_EQ(clean.counters.rejectedFor(RejectReason::kFlood), 0u) << "a real drive never floods";
+  EXPECT_GT(c.rejectedFor(RejectReason::kFlood), 0u);
+  for (std::size_t k = 0; k < cycleAt(20.0); ++k) {
+    ASSERT_EQ(flooded.vx[k], clean.vx[k]) << "before the flood, cycle " << k;
+  }
+  EXPECT_EQ(flagged, cycleAt(40.0) - cycleAt(20.5))
+      << "every cycle of the flood, from half a second in, says the IMU is stale and the "
+         "estimate not valid";
+  EXPECT_EQ(flooded.resets, 0u);
+  EXPECT_LT(vx_after, 0.1);  // m/s
+  EXPECT_LT(r_after, 5e-3);  // rad/s (0.3 deg/s)
 }
 
 }  // namespace

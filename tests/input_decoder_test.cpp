@@ -1,8 +1,11 @@
-// The input decoder's rate plausibility (vse/app/input_decoder.hpp), on vse's own steering frame
-// (10 ms cycle): a handwheel angle further from the last accepted one than 2500 deg/s allows is
-// refused under kRate and latches nothing; a real steering rate passes; a value that stays
-// jumped is followed after kRateReanchor refusals; after kRateReferenceAge anything in range is
-// taken; a quantity without a limit (ax) is never refused for its rate.
+// The input decoder's rate plausibility (vse/app/input_decoder.hpp), on vse's own steering and
+// IMU frames (10 ms cycle): a handwheel angle further from the last accepted one than 2500 deg/s
+// allows is refused under kRate and latches nothing; a real steering rate passes; a value that
+// stays jumped is followed after kRateReanchor refusals, garbage between real frames never is;
+// after kRateReferenceAge anything in range is taken; a yaw rate that jumps is refused with the
+// ax of its frame; a quantity without a limit (ax) is never refused for its rate. And the flood
+// check, on the steering frame made unprotected: a second sender on its id gets the message
+// refused until it stops; a sender's stall and catch-up does not.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -62,6 +65,35 @@ TEST_F(InputDecoderRate, ABurstIsJudgedOverOneCycleAndAStuckJumpIsFollowed) {
             static_cast<std::uint32_t>(vse::app::kRateReanchor));
 }
 
+TEST_F(InputDecoderRate, GarbageBetweenRealFramesNeverTakesTheLatch) {
+  // Garbage outnumbering the real frames, in runs longer than kRateReanchor: its values do not
+  // lie within the rate of one another, so none of them re-anchors the check.
+  const double garbage[] = {200.0, -150.0, 400.0, 90.0, -420.0, 310.0, -60.0, 150.0};
+  int refused = 0;
+  for (int cycle = 0; cycle < 20; ++cycle) {
+    EXPECT_TRUE(steer(10.0 + 0.5 * cycle).accepted) << "real frame of cycle " << cycle;
+    for (int i = 0; i <= vse::app::kRateReanchor; ++i, ++refused) {
+      EXPECT_EQ(steer(garbage[(cycle + 3 * i) % 8], 2).reason, RejectReason::kRate)
+          << "cycle " << cycle << ", garbage " << i;
+    }
+    EXPECT_NEAR(handwheelDeg(), 10.0 + 0.5 * cycle, 0.1);
+  }
+  EXPECT_EQ(counters.rejectedFor(RejectReason::kRate), static_cast<std::uint32_t>(refused));
+}
+
+TEST_F(InputDecoderRate, AYawRateJumpIsRefusedWithTheAxOfItsFrame) {
+  auto imu = [&](double yaw_rate, double ax) {
+    t += 10 * kMs;
+    return decoder.process(car.imu(yaw_rate, 0.0, ax), t, counters);
+  };
+  ASSERT_TRUE(imu(0.3, 1.0).accepted);
+  EXPECT_TRUE(imu(0.45, 1.0).accepted) << "15 rad/s^2, within the default 20";
+  EXPECT_EQ(imu(0.8, -6.0).reason, RejectReason::kRate) << "35 rad/s^2";
+  EXPECT_NEAR(decoder.sample(Quantity::kLongitudinalAccel).value, 1.0, 0.01)
+      << "the refused frame's ax is not latched either";
+  EXPECT_NEAR(decoder.sample(Quantity::kYawRate).value, 0.45, 0.01);
+}
+
 TEST_F(InputDecoderRate, AnInputWithoutALimitIsNeverRefusedForItsRate) {
   auto imu = [&](double ax) {
     t += 10 * kMs;
@@ -77,6 +109,64 @@ TEST_F(InputDecoderRate, AnInputWithoutALimitIsNeverRefusedForItsRate) {
   EXPECT_TRUE(strict.process(other.imu(0.0, 0.0, 0.9), t + 10 * kMs, counters).accepted);
   EXPECT_EQ(strict.process(other.imu(0.0, 0.0, 3.0), t + 20 * kMs, counters).reason,
             RejectReason::kRate);
+}
+
+class InputDecoderFlood : public ::testing::Test {
+ protected:
+  static vse::app::InputProtocol unprotectedSteering(const vse::can::MessageDef& steering) {
+    vse::app::InputProtocol p = vse::app::vseInputProtocol();
+    p.messages[0].message = &steering;
+    return p;
+  }
+  vse::can::MessageDef steering = [] {
+    vse::can::MessageDef m = vse::protocol::kVseSteering;
+    m.protection = vse::can::Protection::kNone;
+    return m;
+  }();
+  InputDecoder decoder{unprotectedSteering(steering)};
+  vse::app::FrameCounters counters;
+  vse::tools::SensorFrameEncoder car;
+  std::int64_t t = 1'000 * kMs;
+
+  vse::app::FrameVerdict at(std::int64_t time_ns, double deg) {
+    return decoder.process(car.steering(deg * kDeg), time_ns, counters);
+  }
+};
+
+TEST_F(InputDecoderFlood, ASecondSenderGetsTheMessageRefusedUntilItStops) {
+  for (int k = 0; k < 200; ++k, t += 10 * kMs) ASSERT_TRUE(at(t, 5.0).accepted) << k;
+  // A second sender at the same 10 ms cycle, 5 ms out of phase, with plausible values: one
+  // frame alone cannot give it away, their rate of arrival does.
+  int first_refused = -1;
+  for (int k = 0; k < 100; ++k, t += 10 * kMs) {
+    const vse::app::FrameVerdict own = at(t, 5.0);
+    const vse::app::FrameVerdict other = at(t + 5 * kMs, 6.0);
+    if (first_refused >= 0) {
+      EXPECT_FALSE(own.accepted || other.accepted) << "cycle " << k;
+    } else if (!own.accepted || !other.accepted) {
+      first_refused = k;
+    }
+  }
+  EXPECT_GE(first_refused, 0);
+  EXPECT_LE(first_refused, 15) << "at twice the rate the bucket gains 0.75 cycles a cycle";
+  // The second sender stops: the car's own frames are taken again once the bucket has drained
+  // to half (at 0.25 cycles a cycle).
+  int back = -1;
+  for (int k = 0; k < 60 && back < 0; ++k, t += 10 * kMs) {
+    if (at(t, 5.0).accepted) back = k;
+  }
+  EXPECT_GE(back, 15);
+  EXPECT_LE(back, 25);
+  EXPECT_EQ(counters.rejectedFor(RejectReason::kFlood), counters.rejectedTotal());
+}
+
+TEST_F(InputDecoderFlood, ASendersStallAndTheBurstThatCatchesUpAreNotAFlood) {
+  for (int k = 0; k < 100; ++k, t += 10 * kMs) ASSERT_TRUE(at(t, 5.0).accepted) << k;
+  // Nine cycles without a frame, then nine frames within 0.1 ms, then the cycle again.
+  t += 9 * 10 * kMs;
+  for (int k = 0; k < 9; ++k) EXPECT_TRUE(at(t + k * 10'000, 5.0).accepted) << k;
+  for (int k = 0; k < 100; ++k) EXPECT_TRUE(at(t += 10 * kMs, 5.0).accepted) << k;
+  EXPECT_EQ(counters.rejectedTotal(), 0u);
 }
 
 }  // namespace

@@ -386,7 +386,10 @@ TEST(VehicleProfile, AQuantitysMaxRateSetsItsRateCheck) {
   EXPECT_DOUBLE_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kSteeringWheelAngle)],
                    1000.0 * vse::app::kDegToRad);
   EXPECT_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kLongitudinalAccel)], 400.0);
-  EXPECT_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kYawRate)], 0.0);
+  EXPECT_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kYawRate)],
+            built_in.max_rate[static_cast<int>(Quantity::kYawRate)])
+      << "a quantity the profile gives no max_rate keeps the built-in one";
+  EXPECT_EQ(p.plausibility.max_rate[static_cast<int>(Quantity::kLateralAccel)], 0.0);
 }
 
 TEST(VehicleProfile, MissingFilesAndSections) {

@@ -14,6 +14,7 @@ enum class RejectReason : std::uint8_t {
   kInvalid,     // a signal carries its "not available" value (the bus's NaN)
   kRange,       // a signal outside its DBC range
   kRate,        // an input moved further since its last accepted value than it physically can
+  kFlood,       // an unprotected message arriving faster than its cycle: another sender on its id
   kUnknownId,   // a standard id the firmware does not use
   kExtended,    // an extended-id frame (the protocol has none)
   kRemote,      // a remote-request frame
@@ -22,8 +23,8 @@ enum class RejectReason : std::uint8_t {
 };
 
 inline constexpr const char* kRejectReasonNames[] = {
-    "crc",  "length",     "repeated", "sequence", "invalid",    "range",
-    "rate", "unknown_id", "extended", "remote",   "error_frame"};
+    "crc",  "length", "repeated",   "sequence", "invalid", "range",
+    "rate", "flood",  "unknown_id", "extended", "remote",  "error_frame"};
 static_assert(sizeof(kRejectReasonNames) / sizeof(kRejectReasonNames[0]) ==
               static_cast<int>(RejectReason::kCount));
 

@@ -4,12 +4,25 @@
 //
 // Rate plausibility: a measurement the filter can gate (its NIS test), but an input it cannot:
 // a corrupted steering angle that passes the frame's checks (many cars send it unprotected)
-// would drive the model directly. So a quantity with a maximum rate (InputPlausibility) is
-// rejected (kRate) when it lies further from its last accepted value than that rate allows in
-// the time since, or in one cycle of its message if that is longer (frames come in bursts). A
-// value that really jumped (a sensor re-zeroed) is followed after kRateReanchor rejections in a
-// row, not locked out; after kRateReferenceAge without an accepted value there is nothing to
-// compare with.
+// would drive the model directly, and so would the ax that shares an unprotected frame with the
+// yaw rate. So a quantity with a maximum rate (InputPlausibility) is rejected (kRate), and its
+// frame with it, when it lies further from its last accepted value than that rate allows in the
+// time since, or in one cycle of its message if that is longer (frames come in bursts). A value
+// that really jumped (a sensor re-zeroed) is followed, not locked out: after kRateReanchor
+// refusals in a row that each lie within the rate of the one before, the next such value is
+// taken. Garbage does not line up like that, so a stream of it cannot take the latch over from
+// the real frames between it. After kRateReferenceAge without an accepted value there is
+// nothing to compare with.
+//
+// Flood detection: a frame of an unprotected message cannot say who sent it, but its rate of
+// arrival can. Another sender on the id (a faulty node, an injection) raises it, which is how
+// in-vehicle intrusion detectors find injected frames. Each right-length frame of such a message
+// adds one cycle to a bucket that drains at 1.25 x real time; at kFloodCycles cycles ahead the
+// message is flooded, and all its frames are refused (kFlood), real ones too since they cannot
+// be told apart, until the bucket has drained to half. Its quantities then go stale, which the
+// loop reports. The RAV4 log's real frames, bursts included, stay under 2.3 cycles ahead; a
+// sender's stall of fewer than kFloodCycles cycles and the burst that catches up stay under the
+// limit. Protected messages are not checked: their CRC and counter already refuse others' frames.
 #pragma once
 
 #include <cstdint>
@@ -29,16 +42,22 @@ struct LatchedSample {
   std::uint32_t sequence = 0;  // accepted frames so far (0: never received)
 };
 
-// Maximum rates of change, SI per second; 0: not checked. By default only the handwheel angle's:
-// 2500 deg/s, beyond any driver (emergency steering reaches about 1000-1500 deg/s, the NHTSA
-// J-turn's robot 1000) and any electric power steering. ax is not checked: a real accelerometer
-// on a rough road steps by several m/s^2 from one frame to the next (3.4 m/s^2 in 11 ms in
-// the RAV4 log), so a limit that never refuses a real value would refuse little else.
+// Maximum rates of change, SI per second; 0: not checked. By default:
+// - the handwheel angle, 2500 deg/s: beyond any driver (emergency steering reaches about
+//   1000-1500 deg/s, the NHTSA J-turn's robot 1000) and any electric power steering;
+// - the yaw rate, 20 rad/s^2: the tires bound a car's yaw acceleration by about
+//   mu g m 2 lf lr / (L Iz), 8 rad/s^2 for a typical car at mu 1 (the RAV4 log's largest,
+//   0.7). The gyro's noise (under 0.01 rad/s a sample) is far inside one cycle's 0.2 rad/s.
+// ax and ay are not checked: a real accelerometer on a rough road steps by several m/s^2 from
+// one frame to the next (ax 3.4 m/s^2 in 11 ms in the RAV4 log), so a limit that never refuses
+// a real value would refuse little else. Nor is the speed: wheel speeds under ABS swing faster
+// than the car; the speed frames of both protocols here are protected.
 struct InputPlausibility {
-  double max_rate[kQuantityCount] = {2500.0 * kDegToRad, 0.0, 0.0, 0.0, 0.0};
+  double max_rate[kQuantityCount] = {2500.0 * kDegToRad, 20.0, 0.0, 0.0, 0.0};
 };
 inline constexpr int kRateReanchor = 3;
 inline constexpr std::int64_t kRateReferenceAge = 500'000'000;  // ns
+inline constexpr std::int64_t kFloodCycles = 10;
 
 struct FrameVerdict {
   bool accepted = false;
@@ -90,6 +109,11 @@ class InputDecoder {
     const MessageBinding& b = protocol_.messages[v.message];
     const can::MessageDef& m = *b.message;
     if (f.len != m.dlc) return reject(v, RejectReason::kLength);
+    const std::int64_t cycle_ns =
+        static_cast<std::int64_t>(m.cycle_ms > 0 ? m.cycle_ms : 10) * 1'000'000;
+    if (m.protection == can::Protection::kNone && flooded(v.message, time_ns, cycle_ns)) {
+      return reject(v, RejectReason::kFlood);
+    }
     if (m.protection == can::Protection::kToyotaChecksum &&
         !can::toyotaChecksumOk(f.id, f.data, f.len)) {
       return reject(v, RejectReason::kCrc);
@@ -123,13 +147,13 @@ class InputDecoder {
       carries[q] = true;
     }
     for (int q = 0; q < kQuantityCount; ++q) {
-      if (carries[q] && !plausibleRate(q, sums[q], time_ns, m.cycle_ms)) {
+      if (carries[q] && !plausibleRate(q, sums[q], time_ns, cycle_ns)) {
         return reject(v, RejectReason::kRate);
       }
     }
     for (int q = 0; q < kQuantityCount; ++q) {
       if (!carries[q]) continue;
-      rate_rejections_[q] = 0;
+      refused_[q].in_line = 0;
       LatchedSample& l = latch_[q];
       l.value = sums[q];
       l.time_ns = time_ns;
@@ -142,20 +166,52 @@ class InputDecoder {
     return v;
   }
 
-  // Whether quantity q may take `value` at `time_ns` (the header's rate plausibility). Counts a
-  // refusal towards the re-anchoring.
-  bool plausibleRate(int q, double value, std::int64_t time_ns, std::uint16_t cycle_ms) {
+  // Whether quantity q may take `value` at `time_ns` (the header's rate plausibility). A refusal
+  // extends, or restarts, the line of refused values towards the re-anchoring.
+  bool plausibleRate(int q, double value, std::int64_t time_ns, std::int64_t cycle) {
     const double max_rate = plausibility_.max_rate[q];
     const LatchedSample& l = latch_[q];
     if (max_rate <= 0.0 || l.sequence == 0) return true;
-    const std::int64_t age = time_ns > l.time_ns ? time_ns - l.time_ns : l.time_ns - time_ns;
-    if (age > kRateReferenceAge || rate_rejections_[q] >= kRateReanchor) return true;
-    const std::int64_t cycle = static_cast<std::int64_t>(cycle_ms > 0 ? cycle_ms : 10) * 1'000'000;
-    const double seconds = static_cast<double>(age > cycle ? age : cycle) * 1e-9;
-    const double change = value > l.value ? value - l.value : l.value - value;
-    if (change <= max_rate * seconds) return true;
-    ++rate_rejections_[q];
+    if (distance(time_ns, l.time_ns) > kRateReferenceAge) return true;
+    if (withinRate(max_rate, cycle, l.value, l.time_ns, value, time_ns)) return true;
+    Refused& r = refused_[q];
+    const bool in_line = r.in_line > 0 && withinRate(max_rate, cycle, static_cast<double>(r.value),
+                                                     r.time_ns, value, time_ns);
+    if (in_line && r.in_line >= kRateReanchor) return true;
+    r.in_line = static_cast<std::uint8_t>(in_line ? r.in_line + 1 : 1);
+    r.value = static_cast<float>(value);
+    r.time_ns = time_ns;
     return false;
+  }
+
+  // Whether going from (from, from_ns) to (to, to_ns) keeps within max_rate, over at least one
+  // cycle of the message.
+  static bool withinRate(double max_rate, std::int64_t cycle, double from, std::int64_t from_ns,
+                         double to, std::int64_t to_ns) {
+    const std::int64_t age = distance(to_ns, from_ns);
+    const double seconds = static_cast<double>(age > cycle ? age : cycle) * 1e-9;
+    return (to > from ? to - from : from - to) <= max_rate * seconds;
+  }
+  static std::int64_t distance(std::int64_t a, std::int64_t b) { return a > b ? a - b : b - a; }
+
+  // Adds a frame of message i at `time_ns` to its arrival bucket (the header's flood detection);
+  // whether the message is flooded.
+  bool flooded(int i, std::int64_t time_ns, std::int64_t cycle_ns) {
+    Arrivals& a = arrivals_[i];
+    const std::int64_t elapsed_ns = time_ns > a.last_ns ? time_ns - a.last_ns : 0;
+    if (time_ns > a.last_ns) a.last_ns = time_ns;
+    const std::int64_t drained_us = (elapsed_ns + elapsed_ns / 4) / 1000;
+    const std::int64_t cycle_us = cycle_ns / 1000;
+    const std::int64_t limit_us = kFloodCycles * cycle_us;
+    std::int64_t level_us = (a.level_us > drained_us ? a.level_us - drained_us : 0) + cycle_us;
+    if (level_us >= limit_us) {
+      level_us = limit_us;
+      a.flooded = true;
+    } else if (level_us <= limit_us / 2) {
+      a.flooded = false;
+    }
+    a.level_us = static_cast<std::int32_t>(level_us);
+    return a.flooded;
   }
 
   static FrameVerdict reject(FrameVerdict v, RejectReason r) {
@@ -165,7 +221,21 @@ class InputDecoder {
 
   InputProtocol protocol_;
   InputPlausibility plausibility_;
-  std::uint8_t rate_rejections_[kQuantityCount] = {};  // in a row, per quantity
+  // Per quantity, the last value refused for its rate and how many refusals in a row, each
+  // within the rate of the one before, end with it.
+  struct Refused {  // 16 bytes: the ECU's RAM is counted
+    std::int64_t time_ns = 0;
+    float value = 0.0f;
+    std::uint8_t in_line = 0;
+  };
+  Refused refused_[kQuantityCount];
+  // Per message, how far its frames have arrived ahead of its cycle (unprotected ones only).
+  struct Arrivals {  // 16 bytes
+    std::int64_t last_ns = 0;
+    std::int32_t level_us = 0;  // at most kFloodCycles x 65,535 ms
+    bool flooded = false;
+  };
+  Arrivals arrivals_[kMaxInputMessages];
   can::E2eReceiver receivers_[kMaxInputMessages];
   LatchedSample latch_[kQuantityCount];
   std::int64_t last_accepted_ns_[kMaxInputMessages] = {};

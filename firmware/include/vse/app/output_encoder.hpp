@@ -179,7 +179,8 @@ class OutputEncoder {
         putPage<d::kBusErrors, d::kBusReopens>(w, page_, bus.bus_errors, bus.reopens);
         break;
       default:
-        putPage<d::kRejectedRate>(w, page_, r(RejectReason::kRate));
+        putPage<d::kRejectedRate, d::kRejectedFlood>(w, page_, r(RejectReason::kRate),
+                                                     r(RejectReason::kFlood));
         break;
     }
     finish(f, protocol::kVseDiag, w);
