@@ -111,6 +111,8 @@ TEST_F(InputDecoderRate, AnInputWithoutALimitIsNeverRefusedForItsRate) {
             RejectReason::kRate);
 }
 
+constexpr int kFlood = static_cast<int>(vse::app::kFloodCycles);
+
 class InputDecoderFlood : public ::testing::Test {
  protected:
   static vse::app::InputProtocol unprotectedSteering(const vse::can::MessageDef& steering) {
@@ -148,23 +150,26 @@ TEST_F(InputDecoderFlood, ASecondSenderGetsTheMessageRefusedUntilItStops) {
     }
   }
   EXPECT_GE(first_refused, 0);
-  EXPECT_LE(first_refused, 15) << "at twice the rate the bucket gains 0.75 cycles a cycle";
+  EXPECT_LE(first_refused, kFlood * 4 / 3 + 1) << "at twice the rate the bucket gains 0.75 "
+                                                  "cycles a cycle";
   // The second sender stops: the car's own frames are taken again once the bucket has drained
   // to half (at 0.25 cycles a cycle).
   int back = -1;
-  for (int k = 0; k < 60 && back < 0; ++k, t += 10 * kMs) {
+  for (int k = 0; k < 4 * kFlood && back < 0; ++k, t += 10 * kMs) {
     if (at(t, 5.0).accepted) back = k;
   }
-  EXPECT_GE(back, 15);
-  EXPECT_LE(back, 25);
+  EXPECT_GE(back, 2 * kFlood - 5);
+  EXPECT_LE(back, 2 * kFlood + 5);
   EXPECT_EQ(counters.rejectedFor(RejectReason::kFlood), counters.rejectedTotal());
 }
 
 TEST_F(InputDecoderFlood, ASendersStallAndTheBurstThatCatchesUpAreNotAFlood) {
   for (int k = 0; k < 100; ++k, t += 10 * kMs) ASSERT_TRUE(at(t, 5.0).accepted) << k;
-  // Nine cycles without a frame, then nine frames within 0.1 ms, then the cycle again.
-  t += 9 * 10 * kMs;
-  for (int k = 0; k < 9; ++k) EXPECT_TRUE(at(t + k * 10'000, 5.0).accepted) << k;
+  // kFloodCycles - 1 cycles without a frame, then as many frames within a few ms, then the
+  // cycle again.
+  const int stall = kFlood - 1;
+  t += stall * 10 * kMs;
+  for (int k = 0; k < stall; ++k) EXPECT_TRUE(at(t + k * 100'000, 5.0).accepted) << k;
   for (int k = 0; k < 100; ++k) EXPECT_TRUE(at(t += 10 * kMs, 5.0).accepted) << k;
   EXPECT_EQ(counters.rejectedTotal(), 0u);
 }

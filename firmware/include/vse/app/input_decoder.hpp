@@ -57,7 +57,9 @@ struct InputPlausibility {
 };
 inline constexpr int kRateReanchor = 3;
 inline constexpr std::int64_t kRateReferenceAge = 500'000'000;  // ns
-inline constexpr std::int64_t kFloodCycles = 10;
+inline constexpr std::int64_t kFloodCycles = 25;
+static_assert(kFloodCycles * 65'535'000'000 / 1024 < INT32_MAX,
+              "the bucket's level is kept in 32 bits of 1,024 ns ticks");
 
 struct FrameVerdict {
   bool accepted = false;
@@ -167,50 +169,59 @@ class InputDecoder {
   }
 
   // Whether quantity q may take `value` at `time_ns` (the header's rate plausibility). A refusal
-  // extends, or restarts, the line of refused values towards the re-anchoring.
-  bool plausibleRate(int q, double value, std::int64_t time_ns, std::int64_t cycle) {
-    const double max_rate = plausibility_.max_rate[q];
+  // extends, or restarts, the line of refused values towards the re-anchoring. In float: an
+  // ECU's FPU may have no double, and a limit needs no more than float's 7 digits.
+  bool plausibleRate(int q, double value, std::int64_t time_ns, std::int64_t cycle_ns) {
+    const auto max_rate = static_cast<float>(plausibility_.max_rate[q]);
     const LatchedSample& l = latch_[q];
-    if (max_rate <= 0.0 || l.sequence == 0) return true;
+    if (max_rate <= 0.0f || l.sequence == 0) return true;
     if (distance(time_ns, l.time_ns) > kRateReferenceAge) return true;
-    if (withinRate(max_rate, cycle, l.value, l.time_ns, value, time_ns)) return true;
+    const auto to = static_cast<float>(value);
+    if (withinRate(max_rate, cycle_ns, static_cast<float>(l.value), l.time_ns, to, time_ns)) {
+      return true;
+    }
     Refused& r = refused_[q];
-    const bool in_line = r.in_line > 0 && withinRate(max_rate, cycle, static_cast<double>(r.value),
-                                                     r.time_ns, value, time_ns);
+    const bool in_line =
+        r.in_line > 0 && withinRate(max_rate, cycle_ns, r.value, r.time_ns, to, time_ns);
     if (in_line && r.in_line >= kRateReanchor) return true;
     r.in_line = static_cast<std::uint8_t>(in_line ? r.in_line + 1 : 1);
-    r.value = static_cast<float>(value);
+    r.value = to;
     r.time_ns = time_ns;
     return false;
   }
 
   // Whether going from (from, from_ns) to (to, to_ns) keeps within max_rate, over at least one
-  // cycle of the message.
-  static bool withinRate(double max_rate, std::int64_t cycle, double from, std::int64_t from_ns,
-                         double to, std::int64_t to_ns) {
-    const std::int64_t age = distance(to_ns, from_ns);
-    const double seconds = static_cast<double>(age > cycle ? age : cycle) * 1e-9;
+  // cycle of the message. Times in ticks of 1,024 ns (a shift, not a 64-bit division).
+  static bool withinRate(float max_rate, std::int64_t cycle_ns, float from, std::int64_t from_ns,
+                         float to, std::int64_t to_ns) {
+    std::int64_t span = distance(to_ns, from_ns);
+    if (span < cycle_ns) span = cycle_ns;
+    if (span > kMaxSpanNs) span = kMaxSpanNs;
+    const float seconds = static_cast<float>(static_cast<std::int32_t>(span >> kTickShift)) * kTick;
     return (to > from ? to - from : from - to) <= max_rate * seconds;
   }
   static std::int64_t distance(std::int64_t a, std::int64_t b) { return a > b ? a - b : b - a; }
+  static constexpr int kTickShift = 10;
+  static constexpr float kTick = 1024e-9f;                           // s
+  static constexpr std::int64_t kMaxSpanNs = std::int64_t{1} << 40;  // 18 min: fits the ticks
 
   // Adds a frame of message i at `time_ns` to its arrival bucket (the header's flood detection);
   // whether the message is flooded.
   bool flooded(int i, std::int64_t time_ns, std::int64_t cycle_ns) {
     Arrivals& a = arrivals_[i];
-    const std::int64_t elapsed_ns = time_ns > a.last_ns ? time_ns - a.last_ns : 0;
+    const std::int64_t elapsed = time_ns > a.last_ns ? time_ns - a.last_ns : 0;
     if (time_ns > a.last_ns) a.last_ns = time_ns;
-    const std::int64_t drained_us = (elapsed_ns + elapsed_ns / 4) / 1000;
-    const std::int64_t cycle_us = cycle_ns / 1000;
-    const std::int64_t limit_us = kFloodCycles * cycle_us;
-    std::int64_t level_us = (a.level_us > drained_us ? a.level_us - drained_us : 0) + cycle_us;
-    if (level_us >= limit_us) {
-      level_us = limit_us;
+    const std::int64_t drained = (elapsed + elapsed / 4) >> kTickShift;
+    const std::int64_t cycle = cycle_ns >> kTickShift;
+    const std::int64_t limit = kFloodCycles * cycle;
+    std::int64_t level = (a.level > drained ? a.level - drained : 0) + cycle;
+    if (level >= limit) {
+      level = limit;
       a.flooded = true;
-    } else if (level_us <= limit_us / 2) {
+    } else if (level <= limit / 2) {
       a.flooded = false;
     }
-    a.level_us = static_cast<std::int32_t>(level_us);
+    a.level = static_cast<std::int32_t>(level);
     return a.flooded;
   }
 
@@ -232,7 +243,7 @@ class InputDecoder {
   // Per message, how far its frames have arrived ahead of its cycle (unprotected ones only).
   struct Arrivals {  // 16 bytes
     std::int64_t last_ns = 0;
-    std::int32_t level_us = 0;  // at most kFloodCycles x 65,535 ms
+    std::int32_t level = 0;  // ticks; at most kFloodCycles x 65,535 ms
     bool flooded = false;
   };
   Arrivals arrivals_[kMaxInputMessages];
