@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <string>
+#include <type_traits>
 
 #include "firmware_test_support.hpp"
 #include "vse/hal/candump.hpp"
@@ -25,6 +26,14 @@ namespace p = vse::protocol;
 
 using Bus = MemoryBus<64>;
 using Loop = FirmwareLoop<Bus, ManualClock, vse::estimator::MlpRaekf<double>>;
+// The loop's decoder refers to the protocol table (it costs an ECU no RAM): a temporary one, which
+// would not outlive the loop, does not compile.
+static_assert(!std::is_constructible_v<Loop, Bus&, ManualClock&, const LoopConfig&,
+                                       const vse::estimator::FilterConfig&,
+                                       vse::estimator::Technique, vse::app::InputProtocol&&>);
+static_assert(std::is_constructible_v<Loop, Bus&, ManualClock&, const LoopConfig&,
+                                      const vse::estimator::FilterConfig&,
+                                      vse::estimator::Technique, const vse::app::InputProtocol&>);
 using vse::test::kMlpRaekf;
 
 class FirmwareLoopTest : public ::testing::Test {

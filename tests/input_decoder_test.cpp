@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <type_traits>
 
 #include "sensor_frames.hpp"
 #include "vse/app/input_decoder.hpp"
@@ -19,6 +20,11 @@ using vse::app::InputDecoder;
 using vse::app::Quantity;
 using vse::app::RejectReason;
 constexpr double kDeg = vse::app::kDegToRad;
+// The decoder refers to its protocol table, it does not hold a copy (docs/targets.md: 584 B of an
+// ECU's RAM), so a temporary table does not compile.
+static_assert(sizeof(InputDecoder) < sizeof(vse::app::InputProtocol));
+static_assert(!std::is_constructible_v<InputDecoder, vse::app::InputProtocol&&>);
+static_assert(std::is_constructible_v<InputDecoder, const vse::app::InputProtocol&>);
 constexpr std::int64_t kMs = 1'000'000;
 
 class InputDecoderRate : public ::testing::Test {
@@ -125,7 +131,8 @@ class InputDecoderFlood : public ::testing::Test {
     m.protection = vse::can::Protection::kNone;
     return m;
   }();
-  InputDecoder decoder{unprotectedSteering(steering)};
+  vse::app::InputProtocol protocol = unprotectedSteering(steering);
+  InputDecoder decoder{protocol};
   vse::app::FrameCounters counters;
   vse::tools::SensorFrameEncoder car;
   std::int64_t t = 1'000 * kMs;

@@ -93,6 +93,9 @@ class FirmwareLoop {
       message_of_[q] = protocol.messageOf(static_cast<Quantity>(q));
     }
   }
+  // The protocol is referred to, not copied (InputDecoder): a temporary would not outlive the loop.
+  FirmwareLoop(Bus&, Clock&, const LoopConfig&, const estimator::FilterConfig&,
+               estimator::Technique, InputProtocol&&) = delete;
 
   // Periodic mode: one cycle at the clock's present time. Returns the frames processed.
   std::size_t cycle() {

@@ -70,11 +70,14 @@ struct FrameVerdict {
 
 class InputDecoder {
  public:
+  // The protocol is the application's and must outlive the decoder (kVseInputProtocol, or a
+  // loaded profile's): it is referred to, not copied, so that it costs an ECU no RAM.
   explicit constexpr InputDecoder(const InputProtocol& protocol, std::uint8_t e2e_max_delta = 3,
                                   const InputPlausibility& plausibility = {})
-      : protocol_(protocol), plausibility_(plausibility) {
+      : protocol_(&protocol), plausibility_(plausibility) {
     for (auto& r : receivers_) r = can::E2eReceiver(e2e_max_delta);
   }
+  InputDecoder(InputProtocol&&, std::uint8_t = 3, const InputPlausibility& = {}) = delete;
 
   // Checks one frame; on acceptance latches its signals at `time_ns`. Updates the counters.
   FrameVerdict process(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
@@ -92,7 +95,7 @@ class InputDecoder {
   // Time of the last accepted frame of message i (0 if none yet) and its sequence.
   std::int64_t lastAccepted(int i) const { return last_accepted_ns_[i]; }
   std::uint32_t acceptedCount(int i) const { return accepted_count_[i]; }
-  const InputProtocol& protocol() const { return protocol_; }
+  const InputProtocol& protocol() const { return *protocol_; }
   // The E2E receiver status of message i's last protected frame (NOT_AVAILABLE before one).
   can::E2eStatus lastE2eStatus(int i) const { return last_e2e_[i]; }
 
@@ -101,14 +104,14 @@ class InputDecoder {
     FrameVerdict v;
     if (f.error()) return reject(v, RejectReason::kErrorFrame);
     if (f.remote()) return reject(v, RejectReason::kRemote);
-    for (int i = 0; i < protocol_.message_count; ++i) {
-      const can::MessageDef& m = *protocol_.messages[i].message;
+    for (int i = 0; i < protocol_->message_count; ++i) {
+      const can::MessageDef& m = *protocol_->messages[i].message;
       if (m.id == f.id && m.extended == f.extended()) v.message = i;
     }
     if (v.message < 0) {
       return reject(v, f.extended() ? RejectReason::kExtended : RejectReason::kUnknownId);
     }
-    const MessageBinding& b = protocol_.messages[v.message];
+    const MessageBinding& b = protocol_->messages[v.message];
     const can::MessageDef& m = *b.message;
     if (f.len != m.dlc) return reject(v, RejectReason::kLength);
     const std::int64_t cycle_ns =
@@ -230,7 +233,7 @@ class InputDecoder {
     return v;
   }
 
-  InputProtocol protocol_;
+  const InputProtocol* protocol_;
   InputPlausibility plausibility_;
   // Per quantity, the last value refused for its rate and how many refusals in a row, each
   // within the rate of the one before, end with it.

@@ -67,20 +67,26 @@ struct InputProtocol {
 inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 inline constexpr double kKmhToMs = 1.0 / 3.6;
 
-inline constexpr InputProtocol vseInputProtocol() {
+// vse's own protocol (firmware/protocol/vse.dbc), a constant: on an ECU it stays in flash, and a
+// decoder refers to it rather than holding a copy.
+inline constexpr InputProtocol kVseInputProtocol = [] {
   namespace p = vse::protocol;
-  return {{{&p::kVseSteering,
-            {{Quantity::kSteeringWheelAngle, p::vse_steering::kSteeringWheelAngle, kDegToRad}},
-            1,
-            false},
-           {&p::kVseImu,
-            {{Quantity::kYawRate, p::vse_imu::kYawRate, kDegToRad},
-             {Quantity::kLateralAccel, p::vse_imu::kLateralAccel, 1.0},
-             {Quantity::kLongitudinalAccel, p::vse_imu::kLongitudinalAccel, 1.0}},
-            3,
-            true},
-           {&p::kVseSpeed, {{Quantity::kSpeed, p::vse_speed::kVehicleSpeed, kKmhToMs}}, 1, false}},
-          3};
+  return InputProtocol{
+      {{&p::kVseSteering,
+        {{Quantity::kSteeringWheelAngle, p::vse_steering::kSteeringWheelAngle, kDegToRad}},
+        1,
+        false},
+       {&p::kVseImu,
+        {{Quantity::kYawRate, p::vse_imu::kYawRate, kDegToRad},
+         {Quantity::kLateralAccel, p::vse_imu::kLateralAccel, 1.0},
+         {Quantity::kLongitudinalAccel, p::vse_imu::kLongitudinalAccel, 1.0}},
+        3,
+        true},
+       {&p::kVseSpeed, {{Quantity::kSpeed, p::vse_speed::kVehicleSpeed, kKmhToMs}}, 1, false}},
+      3};
+}();
+constexpr const InputProtocol& vseInputProtocol() {
+  return kVseInputProtocol;
 }
 
 }  // namespace vse::app
