@@ -84,7 +84,7 @@ class FirmwareLoop {
         technique_(technique.code()) {
     for (int i = 0; i < protocol.message_count; ++i) {
       const can::MessageDef& m = *protocol.messages[i].message;
-      const double cycle_ns = (m.cycle_ms > 0 ? m.cycle_ms : 10) * 1e6;
+      const auto cycle_ns = static_cast<double>(app::cycleNs(m));
       stale_after_ns_[i] = static_cast<std::int64_t>(config.stale_cycles * cycle_ns);
       if (protocol.messages[i].triggers_step)
         trigger_cycle_ns_ = static_cast<std::int64_t>(cycle_ns);
@@ -203,8 +203,7 @@ class FirmwareLoop {
 
   static double cycleNs(const InputProtocol& p, Quantity q) {
     const int i = p.messageOf(q);
-    const int ms = i >= 0 ? p.messages[i].message->cycle_ms : 0;
-    return (ms > 0 ? ms : 10) * 1e6;
+    return i >= 0 ? static_cast<double>(app::cycleNs(*p.messages[i].message)) : 10e6;
   }
 
   int messageOf(Quantity q) const { return message_of_[static_cast<int>(q)]; }

@@ -114,8 +114,7 @@ class InputDecoder {
     const MessageBinding& b = protocol_->messages[v.message];
     const can::MessageDef& m = *b.message;
     if (f.len != m.dlc) return reject(v, RejectReason::kLength);
-    const std::int64_t cycle_ns =
-        static_cast<std::int64_t>(m.cycle_ms > 0 ? m.cycle_ms : 10) * 1'000'000;
+    const std::int64_t cycle_ns = cycleNs(m);
     if (m.protection == can::Protection::kNone && flooded(v.message, time_ns, cycle_ns)) {
       return reject(v, RejectReason::kFlood);
     }

@@ -64,6 +64,11 @@ struct InputProtocol {
   }
 };
 
+// A message's cycle time, ns: its DBC GenMsgCycleTime, or 10 ms where the DBC gives none.
+constexpr std::int64_t cycleNs(const can::MessageDef& m) {
+  return std::int64_t{m.cycle_ms > 0 ? m.cycle_ms : 10} * 1'000'000;
+}
+
 inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 inline constexpr double kKmhToMs = 1.0 / 3.6;
 
