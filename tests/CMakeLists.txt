@@ -167,12 +167,30 @@ add_test(NAME eval_regression_subset
 # The bus firmware: codec, E2E, candump, and the loop on the in-memory bus and replay backend.
 add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp
                                   firmware_fuzz_test.cpp input_decoder_test.cpp
-                                  sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp)
-target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
+                                  sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp
+                                  compiled_profile_test.cpp)
+target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common
+                                                      ${PROJECT_SOURCE_DIR}/firmware/profiles)
 target_compile_definitions(vse_firmware_tests PRIVATE VSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vse_firmware_tests PRIVATE vse_app vse_profile vse_hal_memory vse_hal_replay
                                                  vse_tools_common GTest::gtest_main vse_warnings)
 gtest_discover_tests(vse_firmware_tests DISCOVERY_TIMEOUT 60)
+
+# The RAV4's compiled profile (what a board without files runs, docs/vehicle-profile.md) is what
+# vse-profile2cpp makes of rav4.profile today; --check notices a header that is not.
+set(rav4_profile ${PROJECT_SOURCE_DIR}/firmware/profiles/toyota-rav4/rav4.profile)
+set(rav4_header ${PROJECT_SOURCE_DIR}/firmware/profiles/toyota-rav4/rav4_profile.hpp)
+add_test(NAME rav4_profile_header_is_current
+  COMMAND vse-profile2cpp ${rav4_profile} --namespace vse::profiles::toyota_rav4 --check ${rav4_header})
+add_test(NAME profile2cpp_check_notices_a_stale_header
+  COMMAND vse-profile2cpp ${PROJECT_SOURCE_DIR}/firmware/profiles/vse.profile --namespace vse::profiles::toyota_rav4
+    --check ${rav4_header})
+set_tests_properties(profile2cpp_check_notices_a_stale_header PROPERTIES
+  PASS_REGULAR_EXPRESSION "rav4_profile.hpp is out of date with .*vse.profile: regenerate it")
+add_test(NAME profile2cpp_names_the_profiles_mistake
+  COMMAND vse-profile2cpp ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_vehicle.txt --namespace x)
+set_tests_properties(profile2cpp_names_the_profiles_mistake PROPERTIES
+  PASS_REGULAR_EXPRESSION "vse-profile2cpp: .*bad_vehicle.txt")
 
 # The firmware's golden output: the committed 8 s double lane change (vse-sim --maneuver dlc
 # --seed 1 --duration 8 --candump) replayed in both step modes.

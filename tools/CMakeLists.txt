@@ -17,6 +17,9 @@ target_link_libraries(vse-sim PRIVATE vse_tools_common vse_warnings)
 add_executable(vse-eval vse-eval/main.cpp)
 target_link_libraries(vse-eval PRIVATE vse_tools_common vse_warnings)
 
+add_executable(vse-profile2cpp vse-profile2cpp/main.cpp)
+target_link_libraries(vse-profile2cpp PRIVATE vse_profile vse_warnings)
+
 # Benchmarks (Google Benchmark from Debian's libbenchmark-dev; the host's, so not in cross builds).
 option(VSE_BUILD_BENCH "Build vse-bench" ON)
 if(VSE_BUILD_BENCH)

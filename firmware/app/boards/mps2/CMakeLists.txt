@@ -1,6 +1,7 @@
-# The bare-metal demonstration (docs/targets.md): a recorded double lane change through the
-# firmware loop on QEMU's MPS2 boards, and its host build, whose output is the reference the
-# boards' figures are compared with.
+# The bare-metal demonstrations (docs/targets.md): a recorded double lane change through the
+# firmware loop on QEMU's MPS2 boards, and the real RAV4 drive through the loop its compiled
+# profile configures; and their host builds, whose output is the reference the boards' figures
+# are compared with.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(recording_dir ${PROJECT_BINARY_DIR}/generated/mps2)
 set(recording ${recording_dir}/recording.hpp)
@@ -9,16 +10,30 @@ set(truth ${PROJECT_SOURCE_DIR}/tests/data/dlc_8s.truth.csv)
 add_custom_command(
   OUTPUT ${recording}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${recording_dir}
-  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/make_recording.py ${log} ${truth} ${recording}
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/make_recording.py ${log} ${recording}
+          --truth ${truth}
   DEPENDS ${log} ${truth} ${CMAKE_CURRENT_SOURCE_DIR}/make_recording.py
   COMMENT "Generating the demonstration's recording (flash data)")
-add_custom_target(vse_mps2_recording DEPENDS ${recording})
+# The RAV4 drive: the frames of rav4.profile's input messages, KINEMATICS (0x024),
+# STEER_ANGLE_SENSOR (0x025) and SPEED (0x0B4); the demonstration fails if any other reaches it.
+set(car_recording ${recording_dir}/car_recording.hpp)
+set(car_log ${PROJECT_SOURCE_DIR}/tests/data/rav4/bus0.candump.log)
+add_custom_command(
+  OUTPUT ${car_recording}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${recording_dir}
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/make_recording.py ${car_log}
+          ${car_recording} --ids 024,025,0B4
+  DEPENDS ${car_log} ${CMAKE_CURRENT_SOURCE_DIR}/make_recording.py
+  COMMENT "Generating the RAV4 demonstration's recording (flash data)")
+add_custom_target(vse_mps2_recording DEPENDS ${recording} ${car_recording})
 add_library(vse_demo INTERFACE)
-target_include_directories(vse_demo INTERFACE ${recording_dir} ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(vse_demo INTERFACE ${recording_dir} ${CMAKE_CURRENT_SOURCE_DIR}
+                                              ${PROJECT_SOURCE_DIR}/firmware/profiles)
 target_link_libraries(vse_demo INTERFACE vse_app vse_hal_memory vse_hal_baremetal)
 add_dependencies(vse_demo vse_mps2_recording)
 
 set(reference ${CMAKE_CURRENT_SOURCE_DIR}/reference.txt)
+set(car_reference ${CMAKE_CURRENT_SOURCE_DIR}/car_reference.txt)
 set(techniques EKF CM-RAEKF MLP-RAEKF UKF CM-RAUKF MLP-RAUKF)
 
 if(NOT VSE_BARE_METAL)
@@ -36,6 +51,15 @@ if(NOT VSE_BARE_METAL)
       COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-demo-host>
         -DREFERENCE=${reference} -DCOMPARE=${compare}
         -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/host_demo.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
+  endif()
+  add_executable(vse-car-demo-host car_demo.cpp board_host.cpp)
+  target_compile_definitions(vse-car-demo-host PRIVATE VSE_DEMO_ALL)
+  target_link_libraries(vse-car-demo-host PRIVATE vse_demo vse_warnings)
+  if(VSE_BUILD_TESTS)
+    add_test(NAME mps2_car_demo_host_reference
+      COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-car-demo-host>
+        -DREFERENCE=${car_reference} -DCOMPARE=${compare}
+        -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/host_car_demo.txt -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
   endif()
   return()
 endif()
@@ -78,6 +102,26 @@ foreach(scalar IN LISTS scalars)
     endforeach()
     math(EXPR index "${index} + 1")
   endforeach()
+endforeach()
+
+# The RAV4 drive on its compiled profile: the default technique at -O2, in each scalar the board's
+# FPU runs.
+foreach(scalar IN LISTS scalars)
+  set(image vse-car-demo-MLP-RAEKF-${scalar}-O2)
+  add_executable(${image} car_demo.cpp board_mps2.cpp)
+  set_target_properties(${image} PROPERTIES SUFFIX .elf LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
+  target_compile_definitions(${image} PRIVATE VSE_DEMO_SCALAR=${scalar} VSE_ESTIMATOR_IMPLICIT_INSTANCES)
+  target_compile_options(${image} PRIVATE -O2 -g)
+  target_link_libraries(${image} PRIVATE vse_demo vse_warnings)
+  target_link_options(${image} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld
+                      -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${image}.map)
+  add_test(NAME car_demo_MLP-RAEKF_${scalar}_O2
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:${image}>
+      -DREFERENCE=${car_reference} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/${image}.txt
+      -DCOMPARE=${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
+  set_tests_properties(car_demo_MLP-RAEKF_${scalar}_O2 PROPERTIES TIMEOUT 300)
+  list(APPEND images car_demo_MLP-RAEKF_${scalar}_O2)
 endforeach()
 
 # Flash, RAM and stack of every image against the budget (measured values plus the margin that

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Compares a board's demonstration output with the host's (reference.txt, all techniques):
-the steps and frame counters must be equal, the RMSE values within the tolerance below, and the
-heap calls zero.
+"""Compares a board's demonstration output with the host's (reference.txt, all techniques; or
+car_reference.txt, the RAV4 drive): the steps and frame counters must be equal, the RMSE, RMS
+and mean NIS values within the tolerance below, and the heap calls zero. The RAV4 drive's gated
+steps and frame digest are the host's alone: one estimate rounded the other way changes them.
 
   compare_demo.py BOARD_OUTPUT REFERENCE
 
@@ -47,7 +48,9 @@ def main():
                 print(f"{key} {name}: board {values.get(name)}, host {ref.get(name)}")
                 failures += 1
         tolerance = RELATIVE_TOLERANCE
-        for name in ("beta_rmse_rad", "r_rmse_rad_s"):
+        for name in ("beta_rmse_rad", "r_rmse_rad_s", "beta_rms_rad", "r_rms_rad_s", "nis_mean"):
+            if name not in ref:
+                continue
             b, h = float(values[name]), float(ref[name])
             rel = abs(b - h) / h
             status = "ok" if rel <= tolerance else "FAIL"

@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "board.hpp"
+#include "demo_support.hpp"
 #include "recording.hpp"
 #include "vse/app/firmware_loop.hpp"
 #include "vse/can/codec.hpp"
@@ -33,103 +34,13 @@ namespace {
 namespace p = vse::protocol;
 constexpr int kSteps = sizeof(vse::demo::kTruthSideslip) / sizeof(vse::demo::kTruthSideslip[0]);
 
-// --- text without printf (newlib's float formatting allocates) ---
-class Line {
+using vse::demo::Line;
+
+// A receiver on the bus: decodes what the loop sends as a receiver would and compares it with
+// the simulation's truth at each step.
+class TruthComparison {
  public:
-  Line& s(const char* t) {
-    while (*t != '\0' && n_ < sizeof buf_ - 1) buf_[n_++] = *t++;
-    return *this;
-  }
-  Line& u(std::uint64_t v) {
-    char d[24];
-    int k = 0;
-    do {
-      d[k++] = static_cast<char>('0' + v % 10);
-      v /= 10;
-    } while (v != 0);
-    while (k > 0 && n_ < sizeof buf_ - 1) buf_[n_++] = d[--k];
-    return *this;
-  }
-  // Fixed point with `decimals` digits (|v| < 1.8e10).
-  Line& f(double v, int decimals) {
-    if (v < 0) {
-      s("-");
-      v = -v;
-    }
-    std::uint64_t scale = 1;
-    for (int i = 0; i < decimals; ++i) scale *= 10;
-    const auto x = static_cast<std::uint64_t>(std::llround(v * static_cast<double>(scale)));
-    u(x / scale);
-    if (decimals == 0) return *this;
-    s(".");
-    char d[24];
-    std::uint64_t frac = x % scale;
-    for (int i = decimals - 1; i >= 0; --i, frac /= 10) d[i] = static_cast<char>('0' + frac % 10);
-    for (int i = 0; i < decimals && n_ < sizeof buf_ - 1; ++i) buf_[n_++] = d[i];
-    return *this;
-  }
-  void print() {
-    buf_[n_++] = '\n';
-    buf_[n_] = '\0';
-    vse::board::write(buf_);
-    n_ = 0;
-  }
-
- private:
-  char buf_[256];
-  std::size_t n_ = 0;
-};
-
-// The timer, corrected for the cost of reading it.
-std::uint32_t g_read_overhead = 0;
-std::uint64_t g_step_ticks = 0;
-std::uint32_t elapsed(std::uint32_t a, std::uint32_t b) {
-  const std::uint32_t d = (b - a) & 0x00FFFFFFu;
-  return d > g_read_overhead ? d - g_read_overhead : 0;
-}
-
-// Exactly 40,001 instructions (a 100-pass loop of 398 NOPs, a subtract and a branch, and the
-// counter's set-up), to measure how many instructions the timer's tick is worth.
-__attribute__((noinline)) void fortyThousandInstructions() {
-#if defined(__arm__)
-  asm volatile(
-      "movs r0, #100\n"
-      "1:\n"
-      ".rept 398\n nop\n .endr\n"
-      "subs r0, r0, #1\n"
-      "bne 1b\n" ::
-          : "r0", "cc");
-#endif
-}
-
-// The estimator with its step timed: the loop runs it like any filter.
-template <typename F>
-struct TimedFilter : F {
-  using F::F;
-  const auto& step(const typename F::Input& u, const typename F::Measurement& y) {
-    const std::uint32_t a = vse::board::ticks();
-    const auto& status = F::step(u, y);
-    g_step_ticks += elapsed(a, vse::board::ticks());
-    return status;
-  }
-};
-
-// A CAN controller that plays the recording: one IMU period per loop iteration (the frames up
-// to and including the next IMU frame), and a receiver of what the loop sends.
-class RecordedController {
- public:
-  bool read(vse::hal::CanFrame& f, std::int64_t& t) {
-    if (!released_ || next_ >= kFrames) return false;
-    const vse::demo::RecordedFrame& r = vse::demo::kRecordedFrames[next_++];
-    f = vse::hal::CanFrame{};
-    f.id = r.id;
-    f.len = r.len;
-    for (int i = 0; i < 8; ++i) f.data[i] = r.data[i];
-    t = static_cast<std::int64_t>(r.t_us) * 1000;
-    if (r.id == p::kVseImu.id) released_ = false;
-    return true;
-  }
-  bool write(const vse::hal::CanFrame& f) {
+  void receive(const vse::hal::CanFrame& f) {
     if (f.id == p::kVseVelocity.id && step_ < kSteps) {
       const double beta =
           vse::can::decode(f.data, p::kVseVelocity.signal(p::vse_velocity::kSideslip)).value;
@@ -143,25 +54,17 @@ class RecordedController {
       r_sq_ += e * e;
       ++step_;
     }
-    ++sent_;
-    return true;
   }
-  vse::hal::BusStatus status() const { return {}; }
-  bool exhausted() const { return next_ >= kFrames; }
-  void release() { released_ = true; }
-  int steps() const { return step_; }
   double betaRmse() const { return std::sqrt(beta_sq_ / step_); }
   double yawRateRmse() const { return std::sqrt(r_sq_ / step_); }
 
  private:
-  static constexpr std::uint32_t kFrames =
-      sizeof(vse::demo::kRecordedFrames) / sizeof(vse::demo::kRecordedFrames[0]);
-  std::uint32_t next_ = 0;
-  bool released_ = false;
   int step_ = 0;
   double beta_sq_ = 0.0, r_sq_ = 0.0;
-  std::uint32_t sent_ = 0;
 };
+using Controller = vse::demo::RecordedController<TruthComparison>;
+constexpr std::uint32_t kFrames =
+    sizeof(vse::demo::kRecordedFrames) / sizeof(vse::demo::kRecordedFrames[0]);
 
 vse::app::LoopConfig loopConfig() {
   vse::app::LoopConfig c;
@@ -177,34 +80,22 @@ vse::estimator::FilterConfig filterConfig() {
 
 template <vse::estimator::Technique kTechnique, typename Scalar>
 bool runDemo() {
-  using Filter =
-      TimedFilter<vse::estimator::FilterFor<kTechnique.filter, kTechnique.adapt, Scalar>>;
-  using Bus = vse::hal::ControllerBus<RecordedController>;
+  using Filter = vse::demo::TimedFilter<
+      vse::estimator::FilterFor<kTechnique.filter, kTechnique.adapt, Scalar>>;
+  using Bus = vse::hal::ControllerBus<Controller>;
   using Loop = vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, Filter>;
   // Static: sized at compile time, in .bss, not on the stack.
-  static RecordedController controller;
+  static TruthComparison truth;
+  static Controller controller(vse::demo::kRecordedFrames, kFrames, p::kVseImu.id, truth);
   static Bus bus(controller);
   static vse::hal::ManualClock clock{0};
   static Loop loop(bus, clock, loopConfig(), filterConfig(), kTechnique);
-  g_step_ticks = 0;
 
-  Line line;
-  // Calibration: the cost of reading the timer, and instructions per tick.
-  std::uint32_t a = vse::board::ticks();
-  g_read_overhead = (vse::board::ticks() - a) & 0x00FFFFFFu;
-  a = vse::board::ticks();
-  fortyThousandInstructions();
-  const std::uint32_t nop_ticks = elapsed(a, vse::board::ticks());
-
-  std::uint64_t loop_ticks = 0;
-  while (!controller.exhausted()) {
-    controller.release();
-    const std::uint32_t t0 = vse::board::ticks();
-    loop.pump();
-    loop_ticks += elapsed(t0, vse::board::ticks());
-  }
+  const std::uint32_t nop_ticks = vse::demo::calibrateTimer();
+  const std::uint64_t loop_ticks = vse::demo::playRecording(controller, loop);
 
   const vse::app::FrameCounters& c = loop.counters();
+  Line line;
   line.s("vse demo: ")
       .s(kTechnique.name().data())
       .s(", ")
@@ -213,35 +104,11 @@ bool runDemo() {
   line.s("steps=")
       .u(c.steps)
       .s(" beta_rmse_rad=")
-      .f(controller.betaRmse(), 9)
+      .f(truth.betaRmse(), 9)
       .s(" r_rmse_rad_s=")
-      .f(controller.yawRateRmse(), 9)
+      .f(truth.yawRateRmse(), 9)
       .print();
-  line.s("received=")
-      .u(c.received)
-      .s(" accepted=")
-      .u(c.accepted)
-      .s(" rejected=")
-      .u(c.rejectedTotal())
-      .s(" sent=")
-      .u(c.sent)
-      .s(" send_dropped=")
-      .u(c.send_dropped)
-      .s(" balanced=")
-      .s(c.balanced() ? "yes" : "no")
-      .print();
-  line.s("heap_calls=").u(vse::board::heapCalls()).print();
-  if (vse::board::hasTimer()) {
-    const double per_tick = nop_ticks > 0 ? 40001.0 / nop_ticks : 0.0;
-    line.s("stack_used_bytes=").u(vse::board::stackUsed()).print();
-    line.s("instructions_per_tick=")
-        .f(per_tick, 2)
-        .s(" instructions_per_step=")
-        .f(per_tick * static_cast<double>(g_step_ticks) / c.steps, 0)
-        .s(" instructions_per_loop_iteration=")
-        .f(per_tick * static_cast<double>(loop_ticks) / c.steps, 0)
-        .print();
-  }
+  vse::demo::printRunFigures(line, c, nop_ticks, loop_ticks);
   return c.steps == static_cast<std::uint32_t>(kSteps) && c.balanced() && c.rejectedTotal() == 0 &&
          vse::board::heapCalls() == 0;
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Flash, RAM and stack of every demonstration image of a bare-metal build, and the figures the
-QEMU runs printed (instructions per step and per loop iteration).
+"""Flash, RAM and stack of every demonstration image of a bare-metal build (vse-demo-*, the
+double lane change; vse-car-demo-*, the RAV4 on its compiled profile), and the figures the QEMU
+runs printed (instructions per step and per loop iteration).
 
   size_report.py BUILD_DIR/firmware/app/boards/mps2 --machine mps2-an386 [--budget budget.txt]
                  [--markdown OUT.md] [--write-budget budget.txt]
@@ -58,7 +59,7 @@ def main():
     ap.add_argument("--write-budget")
     args = ap.parse_args()
     rows = []
-    for elf in sorted(glob.glob(os.path.join(args.dir, "vse-demo-*.elf"))):
+    for elf in sorted(glob.glob(os.path.join(args.dir, "vse-*demo-*.elf"))):
         image = os.path.basename(elf)[:-4]
         s = sections(elf)
         flash = sum(s.get(k, 0) for k in (".text", ".rodata", ".ARM.exidx", ".init_array",
@@ -82,7 +83,8 @@ def main():
                     "RAM (B) | instructions / step | instructions / loop iteration |\n"
                     "|---|---|---|---|---|---|---|---|\n")
             for r in rows:
-                f.write(f"| {r[0][len('vse-demo-'):]} | {r[1]} | {r[2]} | {r[3]} | {r[4]} | "
+                name = r[0].removeprefix("vse-").replace("demo-", "", 1)  # car-MLP-RAEKF-...
+                f.write(f"| {name} | {r[1]} | {r[2]} | {r[3]} | {r[4]} | "
                         f"{r[5]} | {r[6]} | {r[7]} |\n")
     if args.write_budget:
         with open(args.write_budget, "a") as f:
