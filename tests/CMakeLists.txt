@@ -22,6 +22,7 @@ add_executable(vse_unit_tests
   tire_test.cpp
   robustness_test.cpp
   determinism_test.cpp
+  filter_restart_test.cpp
   parsers_test.cpp
   presets_test.cpp
   simulation_test.cpp

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "firmware_test_support.hpp"
+#include "signal_def_expect.hpp"
 #include "toyota-rav4/rav4_profile.hpp"
 #include "vse/hal/candump.hpp"
 #include "vse/profile/vehicle_profile.hpp"
@@ -36,22 +37,6 @@ const vse::profile::VehicleProfile& loadedRav4() {
   return profile;
 }
 
-void expectSameSignal(const vse::can::SignalDef& a, const vse::can::SignalDef& b) {
-  EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.start_bit, b.start_bit) << a.name;
-  EXPECT_EQ(a.length, b.length) << a.name;
-  EXPECT_EQ(a.order, b.order) << a.name;
-  EXPECT_EQ(a.is_signed, b.is_signed) << a.name;
-  EXPECT_EQ(a.factor, b.factor) << a.name;
-  EXPECT_EQ(a.offset, b.offset) << a.name;
-  EXPECT_EQ(a.minimum, b.minimum) << a.name;
-  EXPECT_EQ(a.maximum, b.maximum) << a.name;
-  EXPECT_EQ(a.mux, b.mux) << a.name;
-  EXPECT_EQ(a.has_invalid, b.has_invalid) << a.name;
-  EXPECT_EQ(a.invalid_raw, b.invalid_raw) << a.name;
-  EXPECT_EQ(a.unit, b.unit) << a.name;
-}
-
 TEST(CompiledProfile, TheRav4HeaderHoldsTheLoadedProfilesTables) {
   const vse::profile::VehicleProfile& p = loadedRav4();
   const vse::app::InputProtocol& c = rav4::kInputProtocol;
@@ -71,7 +56,8 @@ TEST(CompiledProfile, TheRav4HeaderHoldsTheLoadedProfilesTables) {
     EXPECT_EQ(cm.protection, pm.protection) << cm.name;
     EXPECT_EQ(cm.data_id, pm.data_id) << cm.name;
     ASSERT_EQ(cm.signal_count, pm.signal_count) << cm.name;
-    for (std::uint8_t s = 0; s < cm.signal_count; ++s) expectSameSignal(cm.signal(s), pm.signal(s));
+    for (std::uint8_t s = 0; s < cm.signal_count; ++s)
+      vse::test::expectSameSignal(cm.signal(s), pm.signal(s));
     EXPECT_EQ(cb.triggers_step, pb.triggers_step) << cm.name;
     ASSERT_EQ(cb.signal_count, pb.signal_count) << cm.name;
     for (int s = 0; s < cb.signal_count; ++s) {

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "signal_def_expect.hpp"
 #include "vse/app/input_protocol.hpp"
 #include "vse/estimator/config.hpp"
 #include "vse/profile/dbc_file.hpp"
@@ -34,22 +35,6 @@ std::string readFile(const std::string& path) {
   return s.str();
 }
 
-void expectSameSignal(const vse::can::SignalDef& a, const vse::can::SignalDef& b) {
-  EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.start_bit, b.start_bit) << a.name;
-  EXPECT_EQ(a.length, b.length) << a.name;
-  EXPECT_EQ(a.order, b.order) << a.name;
-  EXPECT_EQ(a.is_signed, b.is_signed) << a.name;
-  EXPECT_EQ(a.factor, b.factor) << a.name;
-  EXPECT_EQ(a.offset, b.offset) << a.name;
-  EXPECT_EQ(a.minimum, b.minimum) << a.name;
-  EXPECT_EQ(a.maximum, b.maximum) << a.name;
-  EXPECT_EQ(a.mux, b.mux) << a.name;
-  EXPECT_EQ(a.has_invalid, b.has_invalid) << a.name;
-  EXPECT_EQ(a.invalid_raw, b.invalid_raw) << a.name;
-  EXPECT_EQ(a.unit, b.unit) << a.name;
-}
-
 TEST(DbcFile, AgreesWithTheBuildTimeGeneratorOnVseDbc) {
   DbcFile dbc;
   std::string error;
@@ -66,7 +51,7 @@ TEST(DbcFile, AgreesWithTheBuildTimeGeneratorOnVseDbc) {
     EXPECT_EQ(m->data_id, generated->data_id);
     ASSERT_EQ(m->signals.size(), generated->signal_count);
     for (std::uint8_t i = 0; i < generated->signal_count; ++i) {
-      expectSameSignal(m->signals[i].def, generated->signal(i));
+      vse::test::expectSameSignal(m->signals[i].def, generated->signal(i));
     }
   }
 }

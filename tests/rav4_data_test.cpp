@@ -216,7 +216,7 @@ TEST(Rav4Profile, MeasurementNoiseFloorsAreTheSignalsQuantisation) {
   const vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, vse::estimator::MlpRaekf<double>> loop(
       bus, clock, {}, config, {vse::estimator::FilterKind::kEkf, vse::estimator::AdaptKind::kMlp},
       profile.protocol);
-  const auto& floors = loop.filterConfig().bounds.r_floor;
+  const auto& floors = loop.filter().limits().r_floor;
   const double yaw_lsb = 0.244 * vse::app::kDegToRad;  // rad/s
   EXPECT_DOUBLE_EQ(floors[1], yaw_lsb * yaw_lsb / 12.0);
   EXPECT_DOUBLE_EQ(floors[2], 0.03589 * 0.03589 / 12.0);
@@ -225,7 +225,7 @@ TEST(Rav4Profile, MeasurementNoiseFloorsAreTheSignalsQuantisation) {
   // vse's own protocol is finer everywhere: the defaults stand.
   const vse::app::FirmwareLoop<Bus, vse::hal::ManualClock, vse::estimator::MlpRaekf<double>> own(
       bus, clock, {}, config, {vse::estimator::FilterKind::kEkf, vse::estimator::AdaptKind::kMlp});
-  EXPECT_EQ(own.filterConfig().bounds.r_floor, config.bounds.r_floor);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(own.filter().limits().r_floor[i], config.bounds.r_floor[i]);
 }
 
 }  // namespace

@@ -259,7 +259,9 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
         vse::estimator::formatNumberList(filter_config.input_noise).c_str(),
         filter_config.stiffness_uncertainty,
         vse::estimator::formatNumberList(filter_config.q0).c_str(),
-        vse::estimator::formatNumberList(vse::estimator::effectiveR0(loop.filterConfig())).c_str());
+        vse::estimator::formatNumberList(
+            vse::estimator::effectiveR0(vse::app::withQuantisationFloors(filter_config, protocol)))
+            .c_str());
   });
 }
 

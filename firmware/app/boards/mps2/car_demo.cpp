@@ -111,11 +111,7 @@ bool runCarDemo() {
   const vse::app::FrameCounters& c = loop.counters();
   const vse::app::FusionStatistics& s = loop.statistics();
   Line line;
-  line.s("vse demo: ")
-      .s(kTechnique.name().data())
-      .s(", ")
-      .s(sizeof(Scalar) == 4 ? "float" : "double")
-      .print();
+  vse::demo::printRunHeader(line, kTechnique.name().data(), sizeof(Scalar) == 4);
   line.s("profile: ").s(rav4::kName.data()).print();
   line.s("steps=")
       .u(c.steps)

@@ -96,11 +96,7 @@ bool runDemo() {
 
   const vse::app::FrameCounters& c = loop.counters();
   Line line;
-  line.s("vse demo: ")
-      .s(kTechnique.name().data())
-      .s(", ")
-      .s(sizeof(Scalar) == 4 ? "float" : "double")
-      .print();
+  vse::demo::printRunHeader(line, kTechnique.name().data(), sizeof(Scalar) == 4);
   line.s("steps=")
       .u(c.steps)
       .s(" beta_rmse_rad=")

@@ -164,6 +164,11 @@ std::uint64_t playRecording(Controller& controller, Loop& loop) {
   return loop_ticks;
 }
 
+// A run's first line: "vse demo: TECHNIQUE, SCALAR" (compare_demo.py keys its figures by it).
+inline void printRunHeader(Line& line, const char* technique, bool is_float) {
+  line.s("vse demo: ").s(technique).s(", ").s(is_float ? "float" : "double").print();
+}
+
 // The lines after a run's own figures: the frame counters, the heap calls and, with a timer,
 // the stack and the instructions per step and per loop iteration.
 inline void printRunFigures(Line& line, const app::FrameCounters& c, std::uint32_t nop_ticks,

@@ -65,6 +65,39 @@ struct FusionStatistics {
   }
 };
 
+// A measurement cannot be known better than its signal's resolution: the R floor of each row
+// (speed, yaw rate, ay) is at least the quantisation noise variance LSB^2 / 12 of its signal (for
+// a sum of signals, the sum of the terms' steps: an upper bound). The RAV4's yaw rate comes in
+// 0.244 deg/s steps; without this, adaptation drives its R below what the sensor can resolve and
+// the gate then rejects steps of one LSB.
+inline std::array<double, 3> quantisationFloors(const InputProtocol& p) {
+  const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
+  std::array<double, 3> floors{};
+  for (int row = 0; row < 3; ++row) {
+    const int i = p.messageOf(rows[row]);
+    if (i < 0) continue;
+    double lsb = 0.0;
+    for (int s = 0; s < p.messages[i].signal_count; ++s) {
+      const SignalBinding& b = p.messages[i].signals[s];
+      if (b.quantity == rows[row])
+        lsb += std::fabs(b.to_si * p.messages[i].message->signal(b.signal).factor);
+    }
+    floors[static_cast<std::size_t>(row)] = lsb * lsb / 12.0;
+  }
+  return floors;
+}
+
+// The configuration the loop's filter runs with: `c` with its R floors raised to the protocol's
+// quantisation floors.
+inline estimator::FilterConfig withQuantisationFloors(estimator::FilterConfig c,
+                                                      const InputProtocol& p) {
+  const std::array<double, 3> floors = quantisationFloors(p);
+  for (std::size_t i = 0; i < floors.size(); ++i) {
+    if (c.bounds.r_floor[i] < floors[i]) c.bounds.r_floor[i] = floors[i];
+  }
+  return c;
+}
+
 template <hal::CanBus Bus, hal::Clock Clock, typename Filter>
 class FirmwareLoop {
  public:
@@ -76,11 +109,11 @@ class FirmwareLoop {
       : bus_(bus),
         clock_(clock),
         config_(config),
-        filter_config_(withQuantisationFloors(filter_config, protocol)),
-        filter_(filter_config_),
+        filter_(filter_config),
         decoder_(protocol, config.e2e_max_delta, config.plausibility),
         offsets_(config.offsets, filter_config.vehicle.lf + filter_config.vehicle.lr,
                  cycleNs(protocol, Quantity::kYawRate) * 1e-9),
+        steering_ratio_(filter_config.vehicle.steering_ratio),
         technique_(technique.code()) {
     for (int i = 0; i < protocol.message_count; ++i) {
       const can::MessageDef& m = *protocol.messages[i].message;
@@ -92,6 +125,9 @@ class FirmwareLoop {
     for (int q = 0; q < kQuantityCount; ++q) {
       message_of_[q] = protocol.messageOf(static_cast<Quantity>(q));
     }
+    // As withQuantisationFloors(filter_config, protocol) would, without a copy of the
+    // configuration on the stack or in the loop.
+    filter_.raiseMeasurementFloors(quantisationFloors(protocol));
   }
   // The protocol is referred to, not copied (InputDecoder): a temporary would not outlive the loop.
   FirmwareLoop(Bus&, Clock&, const LoopConfig&, const estimator::FilterConfig&,
@@ -153,8 +189,6 @@ class FirmwareLoop {
   const SensorOffsetEstimator& offsets() const { return offsets_; }
   const EstimateSnapshot& last() const { return last_; }
   const Filter& filter() const { return filter_; }
-  // The filter's configuration as the loop runs it (with the quantisation floors).
-  const estimator::FilterConfig& filterConfig() const { return filter_config_; }
   const InputDecoder& decoder() const { return decoder_; }
   std::int64_t staleAfter(int message) const { return stale_after_ns_[message]; }
   // The E2E receiver's view of input message i at time `now`: NOT_AVAILABLE before its first
@@ -176,29 +210,6 @@ class FirmwareLoop {
       if (n < rx_.size()) break;
     }
     return total;
-  }
-
-  // A measurement cannot be known better than its signal's resolution: the R floor of each row
-  // is at least the quantisation noise variance LSB^2 / 12 of its signal (for a sum of signals,
-  // the sum of the terms' steps: an upper bound). The RAV4's yaw rate comes in 0.244 deg/s
-  // steps; without this, adaptation drives its R below what the sensor can resolve and the gate
-  // then rejects steps of one LSB.
-  static estimator::FilterConfig withQuantisationFloors(estimator::FilterConfig c,
-                                                        const InputProtocol& p) {
-    const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
-    for (int row = 0; row < 3; ++row) {
-      const int i = p.messageOf(rows[row]);
-      if (i < 0) continue;
-      double lsb = 0.0;
-      for (int s = 0; s < p.messages[i].signal_count; ++s) {
-        const SignalBinding& b = p.messages[i].signals[s];
-        if (b.quantity == rows[row])
-          lsb += std::fabs(b.to_si * p.messages[i].message->signal(b.signal).factor);
-      }
-      const double variance = lsb * lsb / 12.0;
-      if (c.bounds.r_floor[row] < variance) c.bounds.r_floor[row] = variance;
-    }
-    return c;
   }
 
   static double cycleNs(const InputProtocol& p, Quantity q) {
@@ -247,7 +258,7 @@ class FirmwareLoop {
     if (!started_) start();
 
     using Input = typename Filter::Input;
-    const double delta = steer.value / filter_config_.vehicle.steering_ratio;
+    const double delta = steer.value / steering_ratio_;
     const Input u(static_cast<T>(delta), static_cast<T>(ax.value));
     const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
     bool row_new[3];
@@ -309,11 +320,7 @@ class FirmwareLoop {
   void start() {
     started_ = true;
     const LatchedSample& v = decoder_.sample(Quantity::kSpeed);
-    if (v.sequence > 0) {
-      estimator::FilterConfig c = filter_config_;
-      c.x0[0] = v.value;
-      filter_.configure(c);
-    }
+    if (v.sequence > 0) filter_.restartFrom(0, v.value);
     last_fused_ns_ = 0;
   }
 
@@ -353,7 +360,6 @@ class FirmwareLoop {
   Bus& bus_;
   Clock& clock_;
   LoopConfig config_;
-  estimator::FilterConfig filter_config_;
   Filter filter_;
   InputDecoder decoder_;
   SensorOffsetEstimator offsets_;
@@ -368,6 +374,7 @@ class FirmwareLoop {
   std::int64_t trigger_cycle_ns_ = 10'000'000;
   std::int64_t virtual_now_ = 0;
   std::int64_t last_fused_ns_ = 0;
+  double steering_ratio_;  // handwheel / road-wheel angle
   std::uint32_t used_sequence_[kQuantityCount] = {};
   bool was_fresh_[3] = {};
   bool started_ = false;

@@ -93,6 +93,27 @@ class FilterCore {
     status_ = Status{};
   }
 
+  // Moves one state's initial condition (SI) and restarts there, as configure() with that x0
+  // would: not counted as a reset, and a later reset() returns there too. The firmware starts
+  // from the first measured speed this way, without keeping a copy of the configuration.
+  void restartFrom(int state, double value) {
+    x0_(state) = T(value / Model::kStateScale[state]);
+    restart(x0_);
+    status_ = Status{};
+  }
+
+  // Raises the measurement-noise floors (SI variances) to at least `floors`, and R0 with them,
+  // and restarts: as configure() with those floors would (rounding to T is monotonic).
+  void raiseMeasurementFloors(const std::array<double, M>& floors) {
+    for (int i = 0; i < M; ++i) {
+      const T f = T(floors[static_cast<std::size_t>(i)]);
+      if (limits_.r_floor[i] < f) limits_.r_floor[i] = f;
+      if (R0_(i, i) < f) R0_(i, i) = f;
+    }
+    restart(x0_);
+    status_ = Status{};
+  }
+
   // Counted reset to the configured initial conditions.
   void reset() {
     restart(x0_);
@@ -109,6 +130,8 @@ class FilterCore {
   const Status& status() const { return status_; }
   const Model& model() const { return model_; }
   const Adaptation& adaptation() const { return adaptation_; }
+  // The adaptation's bounds: q_* per step in the filter's scaled units, r_* SI.
+  const NoiseLimits<T, N, M>& limits() const { return limits_; }
   T dt() const { return dt_; }
 
   // Standard deviation of state i, SI.
