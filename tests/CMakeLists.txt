@@ -273,6 +273,9 @@ add_test(NAME dbc_tools COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR
 if(TARGET vse-firmware AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME rav4_replay
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_rav4_replay.py ${PROJECT_BINARY_DIR})
+  add_test(NAME board_demos_match_firmware
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_board_demos_match_firmware.py
+      ${PROJECT_BINARY_DIR})
 endif()
 # vse-eval's whole report, one seed (issue 3): sections present, the one-covariance table
 # consistent with the study's tables. Host builds only (the cross builds run the subset above).

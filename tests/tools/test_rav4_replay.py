@@ -3,8 +3,7 @@
 profile. Every frame is accounted for, the estimates on its output are finite and valid
 throughout, the mean NIS and the gated fraction are reported, and the learned yaw-rate offset is
 within 0.1 deg/s of what straight driving shows. The default (the MLP-RAEKF adapting Q) follows
-the car's speed more closely than the same technique adapting Q and R as the paper does. The
-board build on the compiled profile publishes the same estimates as vse-firmware.
+the car's speed more closely than the same technique adapting Q and R as the paper does.
 
   test_rav4_replay.py BUILD_DIR
 """
@@ -25,7 +24,6 @@ import candump_decode  # noqa: E402
 
 BUILD = sys.argv.pop(1) if len(sys.argv) > 1 else os.path.join(ROOT, "build", "release")
 FIRMWARE = os.path.join(BUILD, "firmware", "vse-firmware")
-CAR_DEMO = os.path.join(BUILD, "firmware", "app", "boards", "mps2", "vse-car-demo-host")
 VSE_DBC = os.path.join(ROOT, "firmware", "protocol", "vse.dbc")
 
 
@@ -136,26 +134,6 @@ class Rav4Replay(unittest.TestCase):
         self.assertLess(abs(learned - mean), 0.1)
         self.assertLess(abs(learned - intercept), 0.1)
         self.assertLess(abs(mean + 0.36), 0.05, "the README's -0.36 deg/s")
-
-    def test_the_board_build_on_the_compiled_profile_publishes_what_the_firmware_does(self):
-        """The bare-metal demonstration's host build (firmware/app/boards/mps2/car_demo.cpp: the
-        compiled profile, only the input ids, a CAN controller's path into the loop) against
-        vse-firmware --profile rav4.profile --step-on imu on the whole bus: the same estimate,
-        sigma and offset frames, bit for bit (an FNV-1a digest of them)."""
-        out = os.path.join(self.tmp.name, "imu.candump")
-        stderr, _ = replay(out, "--step-on", "imu")
-        digest = 0x811C9DC5
-        for _, fid, data in candump_decode.frames(out):
-            if fid in (0x200, 0x201, 0x202, 0x212):  # VSE_VELOCITY, _YAW_FORCE, _SIGMA, _OFFSETS
-                for byte in (*fid.to_bytes(4, "little"), len(data), *data):
-                    digest = ((digest ^ byte) * 0x01000193) & 0xFFFFFFFF
-        demo = subprocess.run([CAR_DEMO], capture_output=True, text=True, check=True).stdout
-        double = demo.split("vse demo: MLP-RAEKF, float")[0]
-        figures = summary(double)
-        print(f"car demo (double): {figures['steps']} steps, digest {figures['frames_digest']}; "
-              f"vse-firmware --step-on imu: {summary(stderr)['steps']} steps, digest {digest}")
-        self.assertEqual(figures["steps"], summary(stderr)["steps"])
-        self.assertEqual(int(figures["frames_digest"]), digest)
 
 
 if __name__ == "__main__":

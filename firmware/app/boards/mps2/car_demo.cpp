@@ -5,8 +5,8 @@
 // the car's own DBC layout with Motorola signals, Toyota checksums, its 12 and 24 ms cycles, its
 // vehicle, and the offsets learned on the drive. A real drive has no truth: the run prints the
 // fusion's consistency (mean NIS, gated steps), the RMS of the sideslip and yaw rate the loop
-// published, an FNV-1a digest of the estimate frames it sent, and the figures every demonstration
-// prints.
+// published, a digest of the estimate frames it sent (demo_support.hpp), and the figures every
+// demonstration prints.
 //
 // Built for the MPS2 boards and for the host like demo.cpp; the host's output is
 // car_reference.txt (docs/targets.md, "A car's profile on bare metal").
@@ -39,16 +39,7 @@ constexpr auto kTechnique = vse::estimator::kAllTechniques[2];  // MLP-RAEKF, th
 class PublishedEstimates {
  public:
   void receive(const vse::hal::CanFrame& f) {
-    // FNV-1a over the estimate frames' id, length and bytes: any bit of an estimate, sigma or
-    // offset the loop sends differently changes it. (Status and diagnostics carry the frame
-    // counters, which differ from a replay of the whole bus by the ids the filter keeps out.)
-    if (f.id == p::kVseVelocity.id || f.id == p::kVseYawForce.id || f.id == p::kVseSigma.id ||
-        f.id == p::kVseOffsets.id) {
-      const auto mix = [this](std::uint32_t byte) { digest_ = (digest_ ^ byte) * 0x01000193u; };
-      for (int shift = 0; shift < 32; shift += 8) mix((f.id >> shift) & 0xFFu);
-      mix(f.len);
-      for (int i = 0; i < f.len; ++i) mix(f.data[i]);
-    }
+    digest_.add(f);
     if (f.id == p::kVseVelocity.id) {
       const double beta =
           vse::can::decode(f.data, p::kVseVelocity.signal(p::vse_velocity::kSideslip)).value;
@@ -63,10 +54,10 @@ class PublishedEstimates {
   }
   double sideslipRms() const { return steps_ > 0 ? std::sqrt(beta_sq_ / steps_) : 0.0; }
   double yawRateRms() const { return steps_ > 0 ? std::sqrt(r_sq_ / steps_) : 0.0; }
-  std::uint32_t digest() const { return digest_; }
+  std::uint32_t digest() const { return digest_.value(); }
 
  private:
-  std::uint32_t digest_ = 0x811C9DC5u;
+  vse::demo::EstimateFrameDigest digest_;
   std::uint32_t steps_ = 0;
   double beta_sq_ = 0.0, r_sq_ = 0.0;
 };

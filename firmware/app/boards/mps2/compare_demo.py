@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Compares a board's demonstration output with the host's (reference.txt, all techniques; or
 car_reference.txt, the RAV4 drive): the steps and frame counters must be equal, the RMSE, RMS
-and mean NIS values within the tolerance below, and the heap calls zero. The RAV4 drive's gated
-steps and frame digest are the host's alone: one estimate rounded the other way changes them.
+and mean NIS values within the tolerance below, and the heap calls zero. The frame digests and
+the RAV4 drive's gated steps are not compared: one estimate rounded the other way changes them
+(docs/targets.md says which boards send the host's frames bit for bit).
 
   compare_demo.py BOARD_OUTPUT REFERENCE
 

@@ -2,8 +2,9 @@
 // flash) goes through the firmware loop exactly as on a car: a CAN controller (here one that
 // plays the recording) -> ControllerBus -> FirmwareLoop (decode, E2E, step, encode, send). What
 // the loop sends is decoded as a receiver on the bus would, and compared with the simulation's
-// truth. It prints the RMSE, the loop's counters, the heap calls (none), the stack used and,
-// with a timer, the instructions per estimator step and per loop iteration.
+// truth. It prints the RMSE, a digest of the estimate frames, the loop's counters, the heap calls
+// (none), the stack used and, with a timer, the instructions per estimator step and per loop
+// iteration.
 //
 // Built for the MPS2 boards (board_mps2.cpp) and for the host (board_host.cpp): the host's
 // printed figures are the reference the target's are compared with (docs/targets.md).
@@ -37,10 +38,11 @@ constexpr int kSteps = sizeof(vse::demo::kTruthSideslip) / sizeof(vse::demo::kTr
 using vse::demo::Line;
 
 // A receiver on the bus: decodes what the loop sends as a receiver would and compares it with
-// the simulation's truth at each step.
+// the simulation's truth at each step; and digests the estimate frames.
 class TruthComparison {
  public:
   void receive(const vse::hal::CanFrame& f) {
+    digest_.add(f);
     if (f.id == p::kVseVelocity.id && step_ < kSteps) {
       const double beta =
           vse::can::decode(f.data, p::kVseVelocity.signal(p::vse_velocity::kSideslip)).value;
@@ -57,8 +59,10 @@ class TruthComparison {
   }
   double betaRmse() const { return std::sqrt(beta_sq_ / step_); }
   double yawRateRmse() const { return std::sqrt(r_sq_ / step_); }
+  std::uint32_t digest() const { return digest_.value(); }
 
  private:
+  vse::demo::EstimateFrameDigest digest_;
   int step_ = 0;
   double beta_sq_ = 0.0, r_sq_ = 0.0;
 };
@@ -104,6 +108,7 @@ bool runDemo() {
       .s(" r_rmse_rad_s=")
       .f(truth.yawRateRmse(), 9)
       .print();
+  line.s("frames_digest=").u(truth.digest()).print();
   vse::demo::printRunFigures(line, c, nop_ticks, loop_ticks);
   return c.steps == static_cast<std::uint32_t>(kSteps) && c.balanced() && c.rejectedTotal() == 0 &&
          vse::board::heapCalls() == 0;

@@ -9,6 +9,7 @@
 #include "board.hpp"
 #include "vse/app/frame_counters.hpp"
 #include "vse/hal/can_bus.hpp"
+#include "vse/protocol/vse_protocol.hpp"
 
 namespace vse::demo {
 
@@ -71,6 +72,9 @@ class Line {
 // The timer, corrected for the cost of reading it.
 inline std::uint32_t g_read_overhead = 0;
 inline std::uint64_t g_step_ticks = 0;
+// What the demonstration's receiver on the bus takes (decoding the sent frames, the RMSE, the
+// digest): not the loop's work, so left out of its iterations.
+inline std::uint64_t g_receiver_ticks = 0;
 inline std::uint32_t elapsed(std::uint32_t a, std::uint32_t b) {
   const std::uint32_t d = (b - a) & 0x00FFFFFFu;
   return d > g_read_overhead ? d - g_read_overhead : 0;
@@ -93,6 +97,7 @@ __attribute__((noinline)) inline void fortyThousandInstructions() {
 // Calibrates the timer (the cost of reading it) and returns the ticks 40,001 instructions take.
 inline std::uint32_t calibrateTimer() {
   g_step_ticks = 0;
+  g_receiver_ticks = 0;
   std::uint32_t a = board::ticks();
   g_read_overhead = (board::ticks() - a) & 0x00FFFFFFu;
   a = board::ticks();
@@ -110,6 +115,28 @@ struct TimedFilter : F {
     g_step_ticks += elapsed(a, board::ticks());
     return status;
   }
+};
+
+// An FNV-1a digest of the estimate frames a loop sends (VSE_VELOCITY, VSE_YAW_FORCE, VSE_SIGMA,
+// VSE_OFFSETS: id, length and bytes): any bit of an estimate, sigma or offset sent differently
+// changes it. Status and diagnostics are left out: they carry the frame counters, which depend
+// on what else reached the bus.
+class EstimateFrameDigest {
+ public:
+  void add(const hal::CanFrame& f) {
+    namespace p = protocol;
+    if (f.id != p::kVseVelocity.id && f.id != p::kVseYawForce.id && f.id != p::kVseSigma.id &&
+        f.id != p::kVseOffsets.id)
+      return;
+    for (int shift = 0; shift < 32; shift += 8) mix((f.id >> shift) & 0xFFu);
+    mix(f.len);
+    for (int i = 0; i < f.len; ++i) mix(f.data[i]);
+  }
+  std::uint32_t value() const { return value_; }
+
+ private:
+  void mix(std::uint32_t byte) { value_ = (value_ ^ byte) * 0x01000193u; }
+  std::uint32_t value_ = 0x811C9DC5u;
 };
 
 // A CAN controller that plays a recording: one step's frames per loop iteration (those up to
@@ -134,7 +161,11 @@ class RecordedController {
     return true;
   }
   bool write(const hal::CanFrame& f) {
+    const std::uint32_t a = board::ticks();
     receiver_.receive(f);
+    // Raw ticks (the receiver and one timer read), unbiased over many calls where a rounded
+    // read overhead subtracted at each would not be.
+    g_receiver_ticks += (board::ticks() - a) & 0x00FFFFFFu;
     return true;
   }
   hal::BusStatus status() const { return {}; }
@@ -151,7 +182,7 @@ class RecordedController {
 };
 
 // Plays the whole recording through `loop`, one step at a time, and returns the ticks the loop
-// iterations took.
+// iterations took, less the receiver's.
 template <typename Controller, typename Loop>
 std::uint64_t playRecording(Controller& controller, Loop& loop) {
   std::uint64_t loop_ticks = 0;
@@ -161,7 +192,7 @@ std::uint64_t playRecording(Controller& controller, Loop& loop) {
     loop.pump();
     loop_ticks += elapsed(t0, board::ticks());
   }
-  return loop_ticks;
+  return loop_ticks > g_receiver_ticks ? loop_ticks - g_receiver_ticks : 0;
 }
 
 // A run's first line: "vse demo: TECHNIQUE, SCALAR" (compare_demo.py keys its figures by it).
