@@ -12,6 +12,7 @@
 #include "firmware_test_support.hpp"
 #include "signal_def_expect.hpp"
 #include "toyota-rav4/rav4_profile.hpp"
+#include "vse/app/profile_settings.hpp"
 #include "vse/hal/candump.hpp"
 #include "vse/profile/vehicle_profile.hpp"
 
@@ -109,20 +110,15 @@ TEST(CompiledProfile, TheRav4HeaderHoldsTheLoadedProfilesTables) {
 
 // Every frame the loop sends over the RAV4 log, run as vse-firmware --step-on imu runs it.
 std::vector<vse::hal::CanFrame> sentOverTheLog(const vse::app::InputProtocol& protocol,
-                                               const vse::app::InputPlausibility& plausibility,
-                                               const vse::model::VehicleParams& vehicle,
-                                               const vse::app::OffsetConfig& offsets,
-                                               const vse::estimator::TunableOptions& tunables) {
+                                               const vse::app::ProfileSettings& settings) {
   using Bus = vse::hal::MemoryBus<256>;
   using Loop = FirmwareLoop<Bus, ManualClock, vse::estimator::MlpRaekf<double>>;
   LoopConfig loop_config;
   loop_config.trigger = vse::app::StepTrigger::kImuFrame;
-  loop_config.plausibility = plausibility;
-  loop_config.offsets = offsets;
+  vse::app::applyProfile(settings, loop_config);
   auto config = vse::estimator::defaultConfig();
-  config.vehicle = vehicle;
+  vse::app::applyProfile(settings, config);
   config.dt = protocol.triggerCycleMs() * 1e-3;
-  tunables.applyTo(config);
   Bus bus;
   ManualClock clock{0};
   Loop loop(bus, clock, loop_config, config, vse::test::kMlpRaekf, protocol);
@@ -144,9 +140,8 @@ std::vector<vse::hal::CanFrame> sentOverTheLog(const vse::app::InputProtocol& pr
 
 TEST(CompiledProfile, TheRav4LogGivesTheLoadedProfilesFramesBitForBit) {
   const vse::profile::VehicleProfile& p = loadedRav4();
-  const auto loaded = sentOverTheLog(p.protocol, p.plausibility, p.vehicle, p.offsets, p.tunables);
-  const auto compiled = sentOverTheLog(rav4::kInputProtocol, rav4::kPlausibility, rav4::kVehicle,
-                                       rav4::kOffsets, rav4::kTunables);
+  const auto loaded = sentOverTheLog(p.protocol, p.settings());
+  const auto compiled = sentOverTheLog(rav4::kInputProtocol, rav4::kSettings);
   ASSERT_GT(loaded.size(), 20'000u);
   ASSERT_EQ(compiled.size(), loaded.size());
   for (std::size_t i = 0; i < loaded.size(); ++i) {

@@ -17,6 +17,7 @@
 
 #include "firmware_test_support.hpp"
 #include "metrics.hpp"
+#include "vse/app/profile_settings.hpp"
 #include "vse/hal/candump.hpp"
 #include "vse/profile/vehicle_profile.hpp"
 
@@ -212,10 +213,9 @@ Rav4Run replayRav4(Storm* storm, Damage how = Damage::kMixed, double from_s = 0.
   const std::int64_t start = log.front().timestamp_ns;
   ManualClock clock{start};
   LoopConfig loop_config;
-  loop_config.offsets = profile.offsets;
+  vse::app::applyProfile(profile.settings(), loop_config);
   auto config = vse::estimator::defaultConfig();
-  config.vehicle = profile.vehicle;
-  profile.tunables.applyTo(config);
+  vse::app::applyProfile(profile.settings(), config);
   Rav4Loop loop(bus, clock, loop_config, config, kMlpRaekf, profile.protocol);
   const std::uint32_t kinematics_id =
       profile.protocol.messages[profile.protocol.messageOf(vse::app::Quantity::kYawRate)]

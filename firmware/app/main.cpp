@@ -14,6 +14,7 @@
 #include <string>
 
 #include "vse/app/firmware_loop.hpp"
+#include "vse/app/profile_settings.hpp"
 #include "vse/estimator/config.hpp"
 #include "vse/estimator/techniques.hpp"
 #include "vse/estimator/tunable_options.hpp"
@@ -247,21 +248,18 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     if (o.quiet) return;
     printCounters(loop, bus.status());
     const std::string_view technique = o.technique.name();
-    std::fprintf(
-        stderr,
-        "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
-        "stiffness_uncertainty=%g q0=%s r0=%s\n",
-        static_cast<int>(technique.size()), technique.data(),
-        o.technique.adapt == vse::estimator::AdaptKind::kNone
-            ? "none"
-            : vse::estimator::adaptedNoise(filter_config),
-        vse::estimator::adaptedQForm(o.technique, filter_config),
-        vse::estimator::formatNumberList(filter_config.input_noise).c_str(),
-        filter_config.stiffness_uncertainty,
-        vse::estimator::formatNumberList(filter_config.q0).c_str(),
-        vse::estimator::formatNumberList(
-            vse::estimator::effectiveR0(vse::app::withQuantisationFloors(filter_config, protocol)))
-            .c_str());
+    std::fprintf(stderr,
+                 "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
+                 "stiffness_uncertainty=%g q0=%s r0=%s\n",
+                 static_cast<int>(technique.size()), technique.data(),
+                 o.technique.adapt == vse::estimator::AdaptKind::kNone
+                     ? "none"
+                     : vse::estimator::adaptedNoise(filter_config),
+                 vse::estimator::adaptedQForm(o.technique, filter_config),
+                 vse::estimator::formatNumberList(filter_config.input_noise).c_str(),
+                 filter_config.stiffness_uncertainty,
+                 vse::estimator::formatNumberList(filter_config.q0).c_str(),
+                 vse::estimator::formatNumberList(loop.filter().initialMeasurementNoise()).c_str());
   });
 }
 
@@ -283,10 +281,8 @@ int main(int argc, char** argv) {
       return 1;
     }
     protocol = profile.protocol;
-    filter_config.vehicle = profile.vehicle;
-    loop_config.offsets = profile.offsets;
-    loop_config.plausibility = profile.plausibility;
-    profile.tunables.applyTo(filter_config);
+    vse::app::applyProfile(profile.settings(), loop_config);
+    vse::app::applyProfile(profile.settings(), filter_config);
   }
   o.tunables.applyTo(filter_config);  // over the profile's [filter]
   if (!o.vehicle.empty() && !loadVehicle(o.vehicle, filter_config.vehicle)) return 1;

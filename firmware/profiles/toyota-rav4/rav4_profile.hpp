@@ -3,12 +3,12 @@
 // change the profile and regenerate (docs/vehicle-profile.md, "On bare metal").
 #pragma once
 
-#include <limits>
 #include <optional>
 #include <string_view>
 
 #include "vse/app/input_decoder.hpp"
 #include "vse/app/input_protocol.hpp"
+#include "vse/app/profile_settings.hpp"
 #include "vse/app/sensor_offsets.hpp"
 #include "vse/can/signal.hpp"
 #include "vse/estimator/tunable_options.hpp"
@@ -17,7 +17,6 @@
 namespace vse::profiles::toyota_rav4 {
 
 inline constexpr std::string_view kName = "Toyota RAV4 2019 (powertrain bus)";
-inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // STEER_ANGLE_SENSOR: name, start bit, length, order, signed, factor, offset, minimum,
 // maximum, multiplexing, has an SNA value, its raw value, unit.
@@ -109,5 +108,8 @@ inline constexpr vse::estimator::TunableOptions kTunables{
     .r0 = std::nullopt,
     .stiffness_uncertainty = std::nullopt,
 };
+
+inline constexpr vse::app::ProfileSettings kSettings{kPlausibility, kOffsets, kVehicle,
+                                                     kTunables};
 
 }  // namespace vse::profiles::toyota_rav4

@@ -18,6 +18,7 @@
 #include "demo_support.hpp"
 #include "toyota-rav4/rav4_profile.hpp"
 #include "vse/app/firmware_loop.hpp"
+#include "vse/app/profile_settings.hpp"
 #include "vse/can/codec.hpp"
 #include "vse/estimator/techniques.hpp"
 #include "vse/hal/can_controller.hpp"
@@ -70,15 +71,13 @@ constexpr int kImu = rav4::kInputProtocol.messageOf(vse::app::Quantity::kYawRate
 vse::app::LoopConfig loopConfig() {
   vse::app::LoopConfig c;
   c.trigger = vse::app::StepTrigger::kImuFrame;
-  c.plausibility = rav4::kPlausibility;
-  c.offsets = rav4::kOffsets;
+  vse::app::applyProfile(rav4::kSettings, c);
   return c;
 }
 
 vse::estimator::FilterConfig filterConfig() {
   vse::estimator::FilterConfig c = vse::estimator::defaultConfig();
-  c.vehicle = rav4::kVehicle;
-  rav4::kTunables.applyTo(c);
+  vse::app::applyProfile(rav4::kSettings, c);
   c.dt = rav4::kInputProtocol.triggerCycleMs() * 1e-3;
   return c;
 }

@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Compares a board's demonstration output with the host's (reference.txt, all techniques; or
 car_reference.txt, the RAV4 drive): the steps and frame counters must be equal, the RMSE, RMS
-and mean NIS values within the tolerance below, and the heap calls zero. The frame digests and
-the RAV4 drive's gated steps are not compared: one estimate rounded the other way changes them
-(docs/targets.md says which boards send the host's frames bit for bit).
+and mean NIS values within the tolerance below, and the heap calls zero. In double the board
+must also send the host's estimate frames bit for bit (equal frames_digest): measured so on the
+Cortex-M7 for every technique and the RAV4 drive. In float the digests and the RAV4 drive's
+gated steps are not compared: four techniques' float frames differ from the host's in a few
+roundings (newlib's libm against glibc's; docs/targets.md says which match).
 
   compare_demo.py BOARD_OUTPUT REFERENCE
 
@@ -48,6 +50,11 @@ def main():
             if values.get(name) != ref.get(name):
                 print(f"{key} {name}: board {values.get(name)}, host {ref.get(name)}")
                 failures += 1
+        if key[1] == "double":
+            same = values.get("frames_digest") == ref.get("frames_digest")
+            print(f"{'ok' if same else 'FAIL'} {key[0]} double frames_digest: board "
+                  f"{values.get('frames_digest')}, host {ref.get('frames_digest')}")
+            failures += not same
         tolerance = RELATIVE_TOLERANCE
         for name in ("beta_rmse_rad", "r_rmse_rad_s", "beta_rms_rad", "r_rms_rad_s", "nis_mean"):
             if name not in ref:

@@ -87,17 +87,6 @@ inline std::array<double, 3> quantisationFloors(const InputProtocol& p) {
   return floors;
 }
 
-// The configuration the loop's filter runs with: `c` with its R floors raised to the protocol's
-// quantisation floors.
-inline estimator::FilterConfig withQuantisationFloors(estimator::FilterConfig c,
-                                                      const InputProtocol& p) {
-  const std::array<double, 3> floors = quantisationFloors(p);
-  for (std::size_t i = 0; i < floors.size(); ++i) {
-    if (c.bounds.r_floor[i] < floors[i]) c.bounds.r_floor[i] = floors[i];
-  }
-  return c;
-}
-
 template <hal::CanBus Bus, hal::Clock Clock, typename Filter>
 class FirmwareLoop {
  public:
@@ -125,8 +114,7 @@ class FirmwareLoop {
     for (int q = 0; q < kQuantityCount; ++q) {
       message_of_[q] = protocol.messageOf(static_cast<Quantity>(q));
     }
-    // As withQuantisationFloors(filter_config, protocol) would, without a copy of the
-    // configuration on the stack or in the loop.
+    // Raised on the filter itself: the loop keeps no copy of the configuration.
     filter_.raiseMeasurementFloors(quantisationFloors(protocol));
   }
   // The protocol is referred to, not copied (InputDecoder): a temporary would not outlive the loop.

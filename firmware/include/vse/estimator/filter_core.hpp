@@ -127,6 +127,13 @@ class FilterCore {
   T covariance(int i, int j) const { return P_(i, j) * (scale(i) * scale(j)); }
   StateMatrix processNoise() const { return toSI(Q_); }
   const MeasurementMatrix& measurementNoise() const { return R_; }
+  // The diagonal R starts from (and returns to on a reset), SI variances: the configured R0
+  // raised to the floors (effectiveR0, raiseMeasurementFloors).
+  std::array<double, M> initialMeasurementNoise() const {
+    std::array<double, M> r0{};
+    for (int i = 0; i < M; ++i) r0[static_cast<std::size_t>(i)] = static_cast<double>(R0_(i, i));
+    return r0;
+  }
   const Status& status() const { return status_; }
   const Model& model() const { return model_; }
   const Adaptation& adaptation() const { return adaptation_; }

@@ -14,6 +14,7 @@
 
 #include "vse/app/input_decoder.hpp"
 #include "vse/app/input_protocol.hpp"
+#include "vse/app/profile_settings.hpp"
 #include "vse/app/sensor_offsets.hpp"
 #include "vse/can/signal.hpp"
 #include "vse/estimator/tunable_options.hpp"
@@ -46,6 +47,8 @@ class VehicleProfile {
   // protection and cycle time, and its signal table.
   can::MessageDef message_defs[app::kMaxInputMessages] = {};
   std::vector<can::SignalDef> signal_defs[app::kMaxInputMessages];
+
+  app::ProfileSettings settings() const { return {plausibility, offsets, vehicle, tunables}; }
 };
 
 // Parses profile text; `path` names the file in messages and anchors the DBC's relative path.
