@@ -124,6 +124,13 @@ foreach(scalar IN LISTS scalars)
   list(APPEND images car_demo_MLP-RAEKF_${scalar}_O2)
 endforeach()
 
+# Where the default image's instructions go (docs/targets.md, "Where the loop's instructions
+# go"): the profile's estimator step must agree with the run's own timer within 1 %.
+add_test(NAME instruction_profile
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/profile_image.py
+    $<TARGET_FILE:vse-demo-MLP-RAEKF-float-O2> --machine ${VSE_QEMU_MACHINE} --check-step 0.01)
+set_tests_properties(instruction_profile PROPERTIES TIMEOUT 300)
+
 # Flash, RAM and stack of every image against the budget (measured values plus the margin that
 # firmware/app/boards/mps2/budget.txt states); the table of docs/targets.md comes from the same script.
 add_test(NAME memory_budget

@@ -1,0 +1,158 @@
+#!/usr/bin/env python3
+"""Where a demonstration image's instructions go: runs it under qemu-system-arm with a trace of
+every translated block executed, and counts the instructions of each function, each block of a
+library helper (soft-float __aeabi_* and __adddf3, libm's sinf, memset, an Eigen function the
+compiler did not inline) counted to the function that called it. The functions are summed into the firmware's parts, per estimator step.
+
+  profile_image.py IMAGE.elf --machine mps2-an386 [--trace FILE] [--top N] [--check-step TOL]
+
+The counts are of the whole run (start-up and the closing report included, listed apart as
+"demonstration"), divided by the steps the run printed. QEMU counts a block's instructions when
+it translates it (-d in_asm) and each execution of it (-d exec,nochain); a block left early by
+an exception would be over-counted, and the demonstration raises none. With --check-step, exits
+1 unless the estimator step's part is within a relative TOL of the run's own timer figure for
+the step (the instruction_profile test: the attribution is right where it can be checked).
+"""
+import argparse
+import collections
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+HELPER = re.compile(
+    r"^(__aeabi_\w+|__\w*(df|sf|di|si)\d?\w*|__ieee754_\w+|__kernel_\w+|"
+    r"(sin|cos|tan|atan|atan2|sqrt|exp|log|fabs|floor|ceil|rint|nearbyint|lrint|lround)f?|"
+    r"mem(set|cpy|move|cmp)|_ZNK?5Eigen\S*)$")
+
+# The firmware's parts, by the demangled name's prefix; the first that matches.
+PARTS = [
+    ("estimator step", ("vse::estimator::",)),
+    ("input decoder", ("vse::app::InputDecoder",)),
+    ("output encoder", ("vse::app::OutputEncoder",)),
+    ("sensor offsets", ("vse::app::SensorOffsetEstimator",)),
+    ("firmware loop", ("vse::app::FirmwareLoop",)),
+    ("CAN codec and E2E", ("vse::can::",)),
+    ("HAL (the demonstration's CAN controller and clock)", ("vse::hal::",)),
+]
+OTHER = "demonstration (recording, timer, receiver, start-up, report)"
+
+
+def part_of(name):
+    # A function template's name starts with its return type ("void vse::estimator::...").
+    qualified = re.sub(r"^[\w:]+ (?=vse::)", "", name)
+    for part, prefixes in PARTS:
+        if qualified.startswith(prefixes):
+            return part
+    return OTHER
+
+
+def demangle(names):
+    out = subprocess.run(["c++filt"], input="\n".join(names), capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    return dict(zip(names, out))
+
+
+def run(image, machine, trace):
+    cmd = ["qemu-system-arm", "-machine", machine, "-nographic", "-monitor", "none", "-serial",
+           "none", "-semihosting-config", "enable=on,target=native", "-icount", "shift=0",
+           "-d", "exec,nochain,in_asm", "-D", trace, "-kernel", image]
+    # Semihosting writes the demonstration's lines to QEMU's standard error.
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    return done.stdout + done.stderr
+
+
+def count(trace):
+    """Instructions per function: its own blocks, and (apart) the helpers' blocks it called."""
+    # A block is known by its whole key (pc, flags, cflags): under -icount QEMU translates a
+    # block again, shorter, where an instruction budget runs out inside it. Each translation
+    # (IN:, its instructions) is executed at once, so the next Trace line names its key.
+    block_size = {}
+    own = collections.Counter()
+    helpers = collections.Counter()
+    translated = None
+    caller = "?"
+    trace_line = re.compile(r"\[(\w+/(\w+)/[^\]]*)\] ?(\S*)")
+    with open(trace, errors="replace") as f:
+        for line in f:
+            c = line[0]
+            if c == "0":  # an instruction of the block being translated: "0x0000a4fc:  ..."
+                translated += 1
+            elif c == "I":  # "IN: symbol": a new translation
+                translated = 0
+            elif c == "T":  # "Trace N: host [cs_base/pc/flags/cflags] symbol"
+                m = trace_line.search(line)
+                if not m:
+                    continue
+                key = m.group(1)
+                if translated is not None:
+                    block_size[key] = translated
+                    translated = None
+                name = m.group(3) or hex(int(m.group(2), 16))
+                n = block_size.get(key, 0)
+                if HELPER.match(name):
+                    helpers[caller] += n
+                else:
+                    own[name] += n
+                    caller = name
+    return own, helpers
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("image")
+    ap.add_argument("--machine", required=True)
+    ap.add_argument("--trace", help="keep QEMU's trace in FILE (default: a temporary file)")
+    ap.add_argument("--top", type=int, default=12, help="functions listed (default 12)")
+    ap.add_argument("--check-step", type=float, metavar="TOL",
+                    help="fail unless the step's part is within TOL (relative) of the timer's")
+    args = ap.parse_args()
+
+    fd, trace = tempfile.mkstemp(suffix=".trace") if not args.trace else (None, args.trace)
+    if fd is not None:
+        os.close(fd)
+    try:
+        output = run(args.image, args.machine, trace)
+        own, helpers = count(trace)
+    finally:
+        if not args.trace:
+            os.unlink(trace)
+    m = re.search(r"^steps=(\d+)", output, re.M)
+    if not m or "demo: ok" not in output:
+        print(output + "profile_image.py: the run did not complete", file=sys.stderr)
+        return 1
+    steps = int(m.group(1))
+    names = demangle(sorted(set(own) | set(helpers)))
+    parts = collections.defaultdict(lambda: [0, 0])
+    functions = collections.Counter()
+    for raw, n in own.items():
+        parts[part_of(names[raw])][0] += n
+        functions[names[raw]] += n
+    for raw, n in helpers.items():
+        parts[part_of(names[raw])][1] += n
+        functions[names[raw]] += n
+    total = sum(own.values()) + sum(helpers.values())
+    timer = re.search(r"instructions_per_step=(\d+) instructions_per_loop_iteration=(\d+)", output)
+    print(f"{os.path.basename(args.image)}: {total} instructions in {steps} steps, "
+          f"{total / steps:.0f} a step (the run's own timer: "
+          f"{timer.group(1) if timer else '?'} in the estimator's step, "
+          f"{timer.group(2) if timer else '?'} a loop iteration)")
+    print(f"{'part':<62} {'a step':>8} {'of it, helpers':>15}")
+    for part, (mine, theirs) in sorted(parts.items(), key=lambda kv: -sum(kv[1])):
+        print(f"{part:<62} {(mine + theirs) / steps:8.0f} {theirs / steps:15.0f}")
+    print("functions (own and helpers' instructions, a step):")
+    for name, n in functions.most_common(args.top):
+        print(f"  {n / steps:8.0f}  {name[:110]}")
+    if args.check_step is not None:
+        profiled = sum(parts["estimator step"]) / steps
+        timed = int(timer.group(1)) if timer else 0
+        rel = abs(profiled - timed) / timed if timed else float("inf")
+        print(f"estimator step: profiled {profiled:.0f}, timed {timed}, relative difference "
+              f"{rel:.2e} (tolerance {args.check_step:g})")
+        return 0 if rel <= args.check_step else 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
