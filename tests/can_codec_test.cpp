@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <limits>
 #include <utility>
+#include <vector>
 
+#include "toyota-rav4/rav4_profile.hpp"
 #include "vse/can/codec.hpp"
 #include "vse/can/e2e.hpp"
 #include "vse/can/static_encode.hpp"
@@ -196,6 +198,85 @@ TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclines) {
   EXPECT_GT(static_cast<double>(accepted), 0.99 * static_cast<double>(in_range));
   std::printf("single-precision encoding took %.4f %% of in-range values\n",
               100.0 * static_cast<double>(accepted) / static_cast<double>(in_range));
+}
+
+// decodeSingle's verdict is decode()'s, and its value decode()'s within float's rounding, for
+// `s` at raw values within 4 and up to 1,000 steps of its range's ends and raw limits, its SNA
+// value, and
+// 4,000 raw values spread over its raw range. Returns how many were compared.
+int checkSingleDecoding(const SignalDef& s, std::uint64_t& seed) {
+  const auto raw_min = static_cast<double>(vse::can::rawMin(s));
+  const auto raw_max = static_cast<double>(vse::can::rawMax(s));
+  std::vector<std::int64_t> raws;
+  const auto near = [&](double centre) {
+    const double c = std::nearbyint(centre);
+    // Within 4 steps, and as far as a float's spacing at a 32-bit raw value (256 steps).
+    for (const double k : {-1000., -256., -128., -100., -64., -16., -4.,  -3.,  -2.,  -1.,  0.,
+                           1.,     2.,    3.,    4.,    16.,  64.,  100., 128., 256., 1000.}) {
+      const double r = c + k;
+      if (r >= raw_min && r <= raw_max) raws.push_back(static_cast<std::int64_t>(r));
+    }
+  };
+  near(raw_min);
+  near(raw_max);
+  if (s.hasRange()) {
+    near((s.minimum - s.offset) / s.factor);
+    near((s.maximum - s.offset) / s.factor);
+  }
+  if (s.has_invalid) raws.push_back(s.invalid_raw);
+  for (int i = 0; i < 4000; ++i) {
+    seed = seed * 6364136223846793005u + 1442695040888963407u;
+    raws.push_back(vse::can::rawToInteger(s, (seed >> 11) & vse::can::detail::mask(s.length)));
+  }
+  for (const std::int64_t raw : raws) {
+    std::uint8_t data[8] = {};
+    vse::can::insertRaw(data, s,
+                        static_cast<std::uint64_t>(raw) & vse::can::detail::mask(s.length));
+    const vse::can::Decoded d = vse::can::decode(data, s);
+    const vse::can::DecodedSingle f = vse::can::decodeSingle(data, s);
+    EXPECT_EQ(f.status, d.status) << s.name << " raw " << raw;
+    if (d.status == DecodeStatus::kNotAvailable) {
+      EXPECT_TRUE(std::isnan(f.value)) << s.name;
+    } else {
+      const double bound =
+          0x1p-21 * (std::fabs(static_cast<double>(raw) * s.factor) + std::fabs(s.offset));
+      EXPECT_LE(std::fabs(static_cast<double>(f.value) - d.value), bound)
+          << s.name << " raw " << raw;
+    }
+  }
+  return static_cast<int>(raws.size());
+}
+
+TEST(CanCodec, SinglePrecisionDecodingGivesTheDoubleVerdict) {
+  std::uint64_t seed = 1;
+  int compared = 0;
+  for (const vse::can::MessageDef* m : vse::protocol::kAllMessages) {
+    for (std::uint8_t i = 0; i < m->signal_count; ++i)
+      compared += checkSingleDecoding(m->signal(i), seed);
+  }
+  namespace rav4 = vse::profiles::toyota_rav4;
+  for (const vse::can::MessageDef* m :
+       {&rav4::kSteerAngleSensor, &rav4::kKinematics, &rav4::kSpeed}) {
+    for (std::uint8_t i = 0; i < m->signal_count; ++i)
+      compared += checkSingleDecoding(m->signal(i), seed);
+  }
+  // Where float cannot tell: 2^25 + 2 is out of a range ending at 2^25 + 1, and both round to
+  // 2^25 in float; with a factor of 1.000000053e-6, float 5.6e-8 below it, raw 2,999,999,842
+  // is 3,000.0000003, out of a range ending at 3,000, and float makes it 2,999.99976, inside;
+  // a limit off the raw grid; an offset much larger than a step; a negative factor.
+  const SignalDef wide = makeSignal(0, 32, ByteOrder::kIntel, false, 1.0, 0.0, 0.0, 33554433.0);
+  const SignalDef off_grid = makeSignal(0, 16, ByteOrder::kIntel, true, 0.01, 0.0, -1.005, 1.005);
+  const SignalDef offset =
+      makeSignal(8, 12, ByteOrder::kMotorola, false, 0.05, -1000.0, -1000.0, -900.0);
+  const SignalDef negative = makeSignal(0, 32, ByteOrder::kIntel, true, -1e-4, 3.0, -5.0, 5.0);
+  const SignalDef fine =
+      makeSignal(0, 32, ByteOrder::kIntel, false, 1.000000053e-6, 0.0, 0.0, 3000.0);
+  for (const SignalDef& s : {wide, fine, off_grid, offset, negative})
+    compared += checkSingleDecoding(s, seed);
+  std::uint8_t data[8] = {};
+  vse::can::insertRaw(data, wide, 33554434u);
+  EXPECT_EQ(vse::can::decodeSingle(data, wide).status, DecodeStatus::kOutOfRange);
+  EXPECT_GT(compared, 80 * 4000);  // 82 signals
 }
 
 TEST(CanCodec, IntelLayoutMatchesAHandComputedFrame) {

@@ -202,6 +202,39 @@ TEST_F(Rav4Log, ACorruptedSpeedFrameIsRejectedAndCounted) {
   EXPECT_TRUE(counters.balanced());
 }
 
+// A float build decodes in float (can::decodeSingle): over the whole log, with the profile's
+// rate limits, every frame gets the double decoder's verdict and every latched value is the
+// double one to float's rounding (of raw x factor + offset: the yaw rate's offset is -125 deg/s,
+// ACCEL_Y's -18.4 m/s^2, so within 1e-5 SI; their steps are 4.3e-3 rad/s and 0.036 m/s^2).
+TEST_F(Rav4Log, DecodingInFloatGivesTheDoubleVerdictsAndValues) {
+  vse::profile::VehicleProfile profile;
+  std::string error;
+  ASSERT_TRUE(vse::profile::loadProfile(kRoot + "/firmware/profiles/toyota-rav4/rav4.profile",
+                                        profile, error))
+      << error;
+  vse::app::InputDecoder in_double(profile.protocol, 3, profile.plausibility);
+  vse::app::InputDecoder in_float(profile.protocol, 3, profile.plausibility);
+  vse::app::FrameCounters double_counters, float_counters;
+  std::uint32_t accepted = 0;
+  for (const Frame& f : *log_) {
+    const auto d = in_double.process<double>(f.frame, f.t_us * 1000, double_counters);
+    const auto s = in_float.process<float>(f.frame, f.t_us * 1000, float_counters);
+    ASSERT_EQ(s.accepted, d.accepted) << "at " << f.t_us << " us";
+    ASSERT_EQ(s.reason, d.reason);
+    if (!d.accepted) continue;
+    ++accepted;
+    for (int q = 0; q < vse::app::kQuantityCount; ++q) {
+      const auto quantity = static_cast<vse::app::Quantity>(q);
+      const double want = in_double.sample(quantity).value;
+      ASSERT_NEAR(in_float.sample(quantity).value, want, 1e-6 * std::fabs(want) + 1e-5) << q;
+      ASSERT_EQ(in_float.sample(quantity).sequence, in_double.sample(quantity).sequence);
+    }
+  }
+  EXPECT_GT(accepted, 12'000u);
+  EXPECT_EQ(float_counters.accepted, double_counters.accepted);
+  EXPECT_TRUE(float_counters.balanced());
+}
+
 TEST(Rav4Profile, MeasurementNoiseFloorsAreTheSignalsQuantisation) {
   vse::profile::VehicleProfile profile;
   std::string error;

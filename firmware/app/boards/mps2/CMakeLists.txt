@@ -125,10 +125,11 @@ foreach(scalar IN LISTS scalars)
 endforeach()
 
 # Where the default image's instructions go (docs/targets.md, "Where the loop's instructions
-# go"): the profile's estimator step must agree with the run's own timer within 1 %.
+# go"): the profile's estimator step must agree with the run's own timer within 3 % (the timer
+# counts in ticks of 40 instructions, 1.2 % of a step: its figure is that uncertain).
 add_test(NAME instruction_profile
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/profile_image.py
-    $<TARGET_FILE:vse-demo-MLP-RAEKF-float-O2> --machine ${VSE_QEMU_MACHINE} --check-step 0.01)
+    $<TARGET_FILE:vse-demo-MLP-RAEKF-float-O2> --machine ${VSE_QEMU_MACHINE} --check-step 0.03)
 set_tests_properties(instruction_profile PROPERTIES TIMEOUT 300)
 
 # Flash, RAM and stack of every image against the budget (measured values plus the margin that

@@ -124,8 +124,9 @@ class FirmwareLoop {
   // Periodic mode: one cycle at the clock's present time. Returns the frames processed.
   std::size_t cycle() {
     const std::int64_t now = clock_.now();
-    const std::size_t n =
-        drain([&](const hal::RxFrame& r) { decoder_.process(r.frame, r.timestamp_ns, counters_); });
+    const std::size_t n = drain([&](const hal::RxFrame& r) {
+      decoder_.template process<T>(r.frame, r.timestamp_ns, counters_);
+    });
     step(now);
     return n;
   }
@@ -136,7 +137,8 @@ class FirmwareLoop {
     // Every frame is latched at the time of the next step (a frame between two IMU frames
     // belongs to the step the next IMU frame triggers).
     return drain([&](const hal::RxFrame& r) {
-      const FrameVerdict v = decoder_.process(r.frame, virtual_now_ + trigger_cycle_ns_, counters_);
+      const FrameVerdict v =
+          decoder_.template process<T>(r.frame, virtual_now_ + trigger_cycle_ns_, counters_);
       if (v.accepted && v.triggers_step) {
         virtual_now_ += trigger_cycle_ns_;
         step(virtual_now_);

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "vse/app/frame_counters.hpp"
 #include "vse/app/input_protocol.hpp"
@@ -80,9 +81,12 @@ class InputDecoder {
   InputDecoder(InputProtocol&&, std::uint8_t = 3, const InputPlausibility& = {}) = delete;
 
   // Checks one frame; on acceptance latches its signals at `time_ns`. Updates the counters.
+  // Scalar float decodes in float (can::decodeSingle), for a filter that runs in float: the same
+  // verdicts, values within float's rounding of double's.
+  template <typename Scalar = double>
   FrameVerdict process(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
     ++counters.received;
-    FrameVerdict v = classify(f, time_ns, counters);
+    FrameVerdict v = classify<Scalar>(f, time_ns, counters);
     if (v.accepted) {
       ++counters.accepted;
     } else {
@@ -100,6 +104,7 @@ class InputDecoder {
   can::E2eStatus lastE2eStatus(int i) const { return last_e2e_[i]; }
 
  private:
+  template <typename Scalar>
   FrameVerdict classify(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
     FrameVerdict v;
     if (f.error()) return reject(v, RejectReason::kErrorFrame);
@@ -140,18 +145,19 @@ class InputDecoder {
       }
     }
     // Sum each quantity's terms; latch nothing unless every signal of the frame decodes.
-    double sums[kQuantityCount] = {};
+    Scalar sums[kQuantityCount] = {};
     bool carries[kQuantityCount] = {};
     for (int s = 0; s < b.signal_count; ++s) {
-      const can::Decoded d = can::decode(f.data, m.signal(b.signals[s].signal));
+      const can::SignalDef& def = m.signal(b.signals[s].signal);
+      const auto d = decodeSignal<Scalar>(f.data, def);
       if (d.status == can::DecodeStatus::kNotAvailable) return reject(v, RejectReason::kInvalid);
       if (d.status == can::DecodeStatus::kOutOfRange) return reject(v, RejectReason::kRange);
       const int q = static_cast<int>(b.signals[s].quantity);
-      sums[q] += d.value * b.signals[s].to_si;
+      sums[q] += static_cast<Scalar>(d.value) * static_cast<Scalar>(b.signals[s].to_si);
       carries[q] = true;
     }
     for (int q = 0; q < kQuantityCount; ++q) {
-      if (carries[q] && !plausibleRate(q, sums[q], time_ns, cycle_ns)) {
+      if (carries[q] && !plausibleRate(q, static_cast<float>(sums[q]), time_ns, cycle_ns)) {
         return reject(v, RejectReason::kRate);
       }
     }
@@ -159,7 +165,7 @@ class InputDecoder {
       if (!carries[q]) continue;
       refused_[q].in_line = 0;
       LatchedSample& l = latch_[q];
-      l.value = sums[q];
+      l.value = static_cast<double>(sums[q]);
       l.time_ns = time_ns;
       ++l.sequence;
     }
@@ -170,15 +176,23 @@ class InputDecoder {
     return v;
   }
 
-  // Whether quantity q may take `value` at `time_ns` (the header's rate plausibility). A refusal
-  // extends, or restarts, the line of refused values towards the re-anchoring. In float: an
-  // ECU's FPU may have no double, and a limit needs no more than float's 7 digits.
-  bool plausibleRate(int q, double value, std::int64_t time_ns, std::int64_t cycle_ns) {
+  template <typename Scalar>
+  static auto decodeSignal(const std::uint8_t* data, const can::SignalDef& s) {
+    if constexpr (std::is_same_v<Scalar, float>) {
+      return can::decodeSingle(data, s);
+    } else {
+      return can::decode(data, s);
+    }
+  }
+
+  // Whether quantity q may take the value `to` at `time_ns` (the header's rate plausibility). A
+  // refusal extends, or restarts, the line of refused values towards the re-anchoring. In float:
+  // an ECU's FPU may have no double, and a limit needs no more than float's 7 digits.
+  bool plausibleRate(int q, float to, std::int64_t time_ns, std::int64_t cycle_ns) {
     const auto max_rate = static_cast<float>(plausibility_.max_rate[q]);
     const LatchedSample& l = latch_[q];
     if (max_rate <= 0.0f || l.sequence == 0) return true;
     if (distance(time_ns, l.time_ns) > kRateReferenceAge) return true;
-    const auto to = static_cast<float>(value);
     if (withinRate(max_rate, cycle_ns, static_cast<float>(l.value), l.time_ns, to, time_ns)) {
       return true;
     }

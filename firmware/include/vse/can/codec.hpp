@@ -115,6 +115,44 @@ inline Decoded decode(const std::uint8_t* data, const SignalDef& s) {
   return {value, DecodeStatus::kOk};
 }
 
+// decode() in float arithmetic, for a build whose filter runs in float: a single-precision FPU
+// (Cortex-M4F) runs double in software, at hundreds of instructions an operation. The verdict is
+// always decode()'s; the value is raw x factor + offset in float, within
+// 2^-21 (|raw x factor| + |offset|) of decode()'s. Why the verdict is the same: with u = 2^-24, the
+// float value lies within 4.1u |raw x factor| + 2u |offset| of the exact one and each float limit
+// within u of the DBC's, so a float value more than 16u (|raw x factor| + |offset| + |minimum| +
+// |maximum|) inside both limits is inside decode()'s range too; anything nearer a limit, or beyond
+// it, goes through decode().
+struct DecodedSingle {
+  float value;  // physical, in the DBC's unit (NaN when not available)
+  DecodeStatus status;
+};
+
+inline DecodedSingle decodeSingle(const std::uint8_t* data, const SignalDef& s) {
+  const std::int64_t raw = rawToInteger(s, extractRaw(data, s));
+  if (s.has_invalid && raw == s.invalid_raw) {
+    return {std::numeric_limits<float>::quiet_NaN(), DecodeStatus::kNotAvailable};
+  }
+  // A raw value that fits 32 bits converts in the FPU; a wider one in software, rounded.
+  const float raw_f = raw >= INT32_MIN && raw <= INT32_MAX
+                          ? static_cast<float>(static_cast<std::int32_t>(raw))
+                          : static_cast<float>(raw);
+  const float scaled = raw_f * static_cast<float>(s.factor);
+  const float offset = static_cast<float>(s.offset);
+  const float value = scaled + offset;
+  if (s.hasRange()) {
+    const float lo = static_cast<float>(s.minimum);
+    const float hi = static_cast<float>(s.maximum);
+    const float margin =
+        0x1p-20f * (std::fabs(scaled) + std::fabs(offset) + std::fabs(lo) + std::fabs(hi));
+    if (!(value > lo + margin && value < hi - margin)) {
+      const Decoded d = decode(data, s);
+      return {static_cast<float>(d.value), d.status};
+    }
+  }
+  return {value, DecodeStatus::kOk};
+}
+
 // Flags of encode(): what happened to a value that did not fit.
 enum EncodeFlag : std::uint8_t {
   kEncodeOk = 0,
