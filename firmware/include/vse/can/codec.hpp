@@ -95,10 +95,13 @@ enum class DecodeStatus : std::uint8_t {
   kOutOfRange,    // physical value outside the DBC's [minimum, maximum]
 };
 
-struct Decoded {
-  double value;  // physical, in the DBC's unit (NaN when not available)
+template <typename Value>
+struct DecodedAs {
+  Value value;  // physical, in the DBC's unit (NaN when not available)
   DecodeStatus status;
 };
+using Decoded = DecodedAs<double>;
+using DecodedSingle = DecodedAs<float>;
 
 inline Decoded decode(const std::uint8_t* data, const SignalDef& s) {
   const std::int64_t raw = rawToInteger(s, extractRaw(data, s));
@@ -123,10 +126,6 @@ inline Decoded decode(const std::uint8_t* data, const SignalDef& s) {
 // within u of the DBC's, so a float value more than 16u (|raw x factor| + |offset| + |minimum| +
 // |maximum|) inside both limits is inside decode()'s range too; anything nearer a limit, or beyond
 // it, goes through decode().
-struct DecodedSingle {
-  float value;  // physical, in the DBC's unit (NaN when not available)
-  DecodeStatus status;
-};
 
 inline DecodedSingle decodeSingle(const std::uint8_t* data, const SignalDef& s) {
   const std::int64_t raw = rawToInteger(s, extractRaw(data, s));
