@@ -126,7 +126,6 @@ inline Decoded decode(const std::uint8_t* data, const SignalDef& s) {
 // within u of the DBC's, so a float value more than 16u (|raw x factor| + |offset| + |minimum| +
 // |maximum|) inside both limits is inside decode()'s range too; anything nearer a limit, or beyond
 // it, goes through decode().
-
 inline DecodedSingle decodeSingle(const std::uint8_t* data, const SignalDef& s) {
   const std::int64_t raw = rawToInteger(s, extractRaw(data, s));
   if (s.has_invalid && raw == s.invalid_raw) {
