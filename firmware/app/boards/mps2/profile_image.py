@@ -4,10 +4,12 @@ every translated block executed, and counts the instructions of each function, e
 library helper (soft-float __aeabi_* and __adddf3, libm's sinf, memset, an Eigen function the
 compiler did not inline) counted to the function that called it. The functions are summed into the firmware's parts, per estimator step.
 
-  profile_image.py IMAGE.elf --machine mps2-an386 [--trace FILE] [--top N] [--check-step TOL]
+  profile_image.py IMAGE.elf --machine mps2-an386 [--trace FILE] [--top N] [--steps N]
+                   [--check-step TOL]
 
 The counts are of the whole run (start-up and the closing report included, listed apart as
-"demonstration"), divided by the steps the run printed. QEMU counts a block's instructions when
+"demonstration"), divided by the steps the run printed (a board's own image: --steps, or the
+whole run). QEMU counts a block's instructions when
 it translates it (-d in_asm) and each execution of it (-d exec,nochain); a block left early by
 an exception would be over-counted, and the demonstration raises none. With --check-step, exits
 1 unless the estimator step's part is within a relative TOL of the run's own timer figure for
@@ -105,6 +107,8 @@ def main():
     ap.add_argument("--machine", required=True)
     ap.add_argument("--trace", help="keep QEMU's trace in FILE (default: a temporary file)")
     ap.add_argument("--top", type=int, default=12, help="functions listed (default 12)")
+    ap.add_argument("--steps", type=int,
+                    help="divide by N steps (default: the run's steps= line, else 1: the run)")
     ap.add_argument("--check-step", type=float, metavar="TOL",
                     help="fail unless the step's part is within TOL (relative) of the timer's")
     args = ap.parse_args()
@@ -118,11 +122,11 @@ def main():
     finally:
         if not args.trace:
             os.unlink(trace)
-    m = re.search(r"^steps=(\d+)", output, re.M)
-    if not m or "demo: ok" not in output:
-        print(output + "profile_image.py: the run did not complete", file=sys.stderr)
+    if "demo:" in output and "demo: ok" not in output:
+        print(output + "profile_image.py: the demonstration failed", file=sys.stderr)
         return 1
-    steps = int(m.group(1))
+    m = re.search(r"^steps=(\d+)", output, re.M)
+    steps = args.steps or (int(m.group(1)) if m else 1)
     names = demangle(sorted(set(own) | set(helpers)))
     parts = collections.defaultdict(lambda: [0, 0])
     functions = collections.Counter()
