@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "firmware_test_support.hpp"
+#include "loaded_rav4_profile.hpp"
 #include "signal_def_expect.hpp"
 #include "toyota-rav4/rav4_profile.hpp"
 #include "vse/app/profile_settings.hpp"
@@ -23,20 +24,7 @@ using vse::app::FirmwareLoop;
 using vse::app::LoopConfig;
 using vse::hal::ManualClock;
 using vse::test::kMs;
-
-const vse::profile::VehicleProfile& loadedRav4() {
-  static vse::profile::VehicleProfile profile;
-  static const bool loaded = [] {
-    std::string error;
-    const bool ok = vse::profile::loadProfile(
-        std::string(VSE_SOURCE_DIR) + "/firmware/profiles/toyota-rav4/rav4.profile", profile,
-        error);
-    EXPECT_TRUE(ok) << error;
-    return ok;
-  }();
-  EXPECT_TRUE(loaded);
-  return profile;
-}
+using vse::test::loadedRav4;
 
 TEST(CompiledProfile, TheRav4HeaderHoldsTheLoadedProfilesTables) {
   const vse::profile::VehicleProfile& p = loadedRav4();

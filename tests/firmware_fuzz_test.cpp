@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "firmware_test_support.hpp"
+#include "loaded_rav4_profile.hpp"
 #include "metrics.hpp"
 #include "vse/app/profile_settings.hpp"
 #include "vse/hal/candump.hpp"
@@ -194,11 +195,7 @@ struct Rav4Run {
 Rav4Run replayRav4(Storm* storm, Damage how = Damage::kMixed, double from_s = 0.0,
                    double to_s = 1e9) {
   const std::string root = VSE_SOURCE_DIR;
-  vse::profile::VehicleProfile profile;
-  std::string error;
-  EXPECT_TRUE(vse::profile::loadProfile(root + "/firmware/profiles/toyota-rav4/rav4.profile",
-                                        profile, error))
-      << error;
+  const vse::profile::VehicleProfile& profile = vse::test::loadedRav4();
   std::vector<vse::hal::CandumpRecord> log;
   std::ifstream in(root + "/tests/data/rav4/bus0.candump.log");
   std::string line;

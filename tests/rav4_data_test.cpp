@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "loaded_rav4_profile.hpp"
 #include "vse/app/firmware_loop.hpp"
 #include "vse/app/input_decoder.hpp"
 #include "vse/can/checksum.hpp"
@@ -164,11 +165,7 @@ TEST_F(Rav4Log, EverySpeedChecksumPasses) {
 }
 
 TEST_F(Rav4Log, ACorruptedSpeedFrameIsRejectedAndCounted) {
-  vse::profile::VehicleProfile profile;
-  std::string error;
-  ASSERT_TRUE(vse::profile::loadProfile(kRoot + "/firmware/profiles/toyota-rav4/rav4.profile",
-                                        profile, error))
-      << error;
+  const vse::profile::VehicleProfile& profile = vse::test::loadedRav4();
   vse::app::InputDecoder decoder(profile.protocol);
   vse::app::FrameCounters counters;
   const Frame* speed = nullptr;
@@ -207,11 +204,7 @@ TEST_F(Rav4Log, ACorruptedSpeedFrameIsRejectedAndCounted) {
 // double one to float's rounding (of raw x factor + offset: the yaw rate's offset is -125 deg/s,
 // ACCEL_Y's -18.4 m/s^2, so within 1e-5 SI; their steps are 4.3e-3 rad/s and 0.036 m/s^2).
 TEST_F(Rav4Log, DecodingInFloatGivesTheDoubleVerdictsAndValues) {
-  vse::profile::VehicleProfile profile;
-  std::string error;
-  ASSERT_TRUE(vse::profile::loadProfile(kRoot + "/firmware/profiles/toyota-rav4/rav4.profile",
-                                        profile, error))
-      << error;
+  const vse::profile::VehicleProfile& profile = vse::test::loadedRav4();
   vse::app::InputDecoder in_double(profile.protocol, 3, profile.plausibility);
   vse::app::InputDecoder in_float(profile.protocol, 3, profile.plausibility);
   vse::app::FrameCounters double_counters, float_counters;
@@ -236,11 +229,7 @@ TEST_F(Rav4Log, DecodingInFloatGivesTheDoubleVerdictsAndValues) {
 }
 
 TEST(Rav4Profile, MeasurementNoiseFloorsAreTheSignalsQuantisation) {
-  vse::profile::VehicleProfile profile;
-  std::string error;
-  ASSERT_TRUE(vse::profile::loadProfile(kRoot + "/firmware/profiles/toyota-rav4/rav4.profile",
-                                        profile, error))
-      << error;
+  const vse::profile::VehicleProfile& profile = vse::test::loadedRav4();
   using Bus = vse::hal::MemoryBus<8>;
   Bus bus;
   vse::hal::ManualClock clock{0};
