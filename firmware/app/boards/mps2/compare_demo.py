@@ -4,8 +4,8 @@ car_reference.txt, the RAV4 drive): the steps and frame counters must be equal, 
 and mean NIS values within the tolerance below, and the heap calls zero. In double the board
 must also send the host's estimate frames bit for bit (equal frames_digest): measured so on the
 Cortex-M7 for every technique and the RAV4 drive. In float the digests and the RAV4 drive's
-gated steps are not compared: four techniques' float frames differ from the host's in a few
-roundings (newlib's libm against glibc's; docs/targets.md says which match).
+gated steps are not compared: the boards' float frames differ from the host's in a few
+roundings (newlib's libm against glibc's; docs/targets.md, "The demonstration").
 
   compare_demo.py BOARD_OUTPUT REFERENCE
 

@@ -113,15 +113,10 @@ def main():
                     help="fail unless the step's part is within TOL (relative) of the timer's")
     args = ap.parse_args()
 
-    fd, trace = tempfile.mkstemp(suffix=".trace") if not args.trace else (None, args.trace)
-    if fd is not None:
-        os.close(fd)
-    try:
+    with tempfile.TemporaryDirectory() as tmp:
+        trace = args.trace or os.path.join(tmp, "qemu.trace")
         output = run(args.image, args.machine, trace)
         own, helpers = count(trace)
-    finally:
-        if not args.trace:
-            os.unlink(trace)
     if "demo:" in output and "demo: ok" not in output:
         print(output + "profile_image.py: the demonstration failed", file=sys.stderr)
         return 1
