@@ -44,10 +44,10 @@ gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # Golden output: the default technique (MLP-RAEKF, double) and the float build on the example log.
 # A cross build compares the double output with the host's golden file within a relative 1e-6
-# (aarch64 and armhf libm round some results differently; measured 2.7e-10, docs/targets.md),
+# (aarch64 and armhf libm round some results differently; measured 5.7e-12, docs/targets.md),
 # and the float output with its own platform's golden file, byte for byte: float's last-bit
-# differences are larger (sideslip up to 2.4e-7 rad from x86-64's, axle forces up to 29 N), so
-# only the platform's own file pins every bit.
+# differences are larger (sideslip up to 1.3e-8 rad from x86-64's, axle forces up to 0.036 N),
+# so only the platform's own file pins every bit.
 set(golden_tolerance_double "")
 set(golden_suffix_float "")
 if(CMAKE_CROSSCOMPILING)

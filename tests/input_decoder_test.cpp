@@ -20,7 +20,7 @@ using vse::app::InputDecoder;
 using vse::app::Quantity;
 using vse::app::RejectReason;
 constexpr double kDeg = vse::app::kDegToRad;
-// The decoder refers to its protocol table, it does not hold a copy (docs/targets.md: 584 B of an
+// The decoder refers to its protocol table, it does not hold a copy (docs/history.md: 584 B of an
 // ECU's RAM), so a temporary table does not compile.
 static_assert(sizeof(InputDecoder) < sizeof(vse::app::InputProtocol));
 static_assert(!std::is_constructible_v<InputDecoder, vse::app::InputProtocol&&>);

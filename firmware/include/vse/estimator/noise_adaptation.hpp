@@ -82,7 +82,7 @@ inline constexpr double kDefinitenessMargin = 1e-4;
 namespace detail {
 
 // The helpers below have an inlined fast path for the usual step, in which every row was fused,
-// and keep their general loops out of line (the bare-metal images' flash, docs/targets.md).
+// and keep their general loops out of line (the bare-metal images' flash, docs/history.md).
 template <typename T, int M>
 void maskSymmetricRows(Eigen::Matrix<T, M, M>& A, std::uint8_t mask) {
   for (int i = 0; i < M; ++i) {
