@@ -2,7 +2,11 @@
 """Where a demonstration image's instructions go: runs it under qemu-system-arm with a trace of
 every translated block executed, and counts the instructions of each function, each block of a
 library helper (soft-float __aeabi_* and __adddf3, libm's sinf, memset, an Eigen function the
-compiler did not inline) counted to the function that called it. The functions are summed into the firmware's parts, per estimator step.
+compiler did not inline) counted to the call site. Every instruction is then given to a part of
+the firmware by the source file it came from, through the debug information's inlining chain
+(addr2line -i): the compiler inlines the firmware loop, the offset learning and the CAN
+controller into the demonstration's main, and a function's symbol alone would count them as the
+demonstration's. The parts are per estimator step.
 
   profile_image.py IMAGE.elf --machine mps2-an386 [--trace FILE] [--top N] [--steps N]
                    [--check-step TOL]
@@ -28,26 +32,73 @@ HELPER = re.compile(
     r"(sin|cos|tan|atan|atan2|sqrt|exp|log|fabs|floor|ceil|rint|nearbyint|lrint|lround)f?|"
     r"mem(set|cpy|move|cmp)|_ZNK?5Eigen\S*)$")
 
-# The firmware's parts, by the demangled name's prefix; the first that matches.
-PARTS = [
+# The firmware's parts, by the source file an instruction came from: the innermost frame of its
+# inlining chain that one of these names (the first that matches). Library code (the CAN codec,
+# E2E and CRC, a CanFrame's accessors, Eigen, the C++ library) counts to the part that inlined
+# it, and to its own part only out of line, by its symbol; so does code without debug
+# information. The estimator's files count only inside the estimator's own functions: an
+# accessor inlined into the loop is the loop's work, as the run's timer counts it.
+LIBRARY = None
+FILE_PARTS = [
+    ("estimator step", ("/firmware/include/vse/estimator/", "/model/include/")),
+    ("input decoder", ("/vse/app/input_decoder.hpp",)),
+    ("output encoder", ("/vse/app/output_encoder.hpp",)),
+    ("sensor offsets", ("/vse/app/sensor_offsets.hpp",)),
+    ("firmware loop", ("/firmware/include/vse/app/",)),
+    (LIBRARY, ("/firmware/include/vse/can/", "/generated/vse/protocol/",
+               "/hal/include/vse/hal/can_frame.hpp")),
+    ("HAL (the demonstration's CAN controller and clock)", ("/hal/",)),
+    ("demonstration (recording, timer, receiver, start-up, report)", ("/firmware/app/boards/",)),
+]
+SYMBOL_PARTS = [
     ("estimator step", ("vse::estimator::",)),
     ("input decoder", ("vse::app::InputDecoder",)),
     ("output encoder", ("vse::app::OutputEncoder",)),
     ("sensor offsets", ("vse::app::SensorOffsetEstimator",)),
-    ("firmware loop", ("vse::app::FirmwareLoop",)),
+    ("firmware loop", ("vse::app::",)),
     ("CAN codec and E2E", ("vse::can::",)),
     ("HAL (the demonstration's CAN controller and clock)", ("vse::hal::",)),
 ]
 OTHER = "demonstration (recording, timer, receiver, start-up, report)"
 
 
-def part_of(name):
+def symbol_part(name):
     # A function template's name starts with its return type ("void vse::estimator::...").
     qualified = re.sub(r"^[\w:]+ (?=vse::)", "", name)
-    for part, prefixes in PARTS:
+    for part, prefixes in SYMBOL_PARTS:
         if qualified.startswith(prefixes):
             return part
     return OTHER
+
+
+def file_part(chain, symbol):
+    """The part of an instruction whose inlining chain (files, innermost first) is `chain`,
+    inside the function `symbol` (demangled)."""
+    in_estimator = symbol_part(symbol) == "estimator step"
+    for path in chain:
+        for part, markers in FILE_PARTS:
+            if any(m in path for m in markers):
+                if part == "estimator step" and not in_estimator:
+                    break
+                if part is not LIBRARY:
+                    return part
+                break
+    return symbol_part(symbol)
+
+
+def inlining_chains(image, addresses):
+    """addr2line -i: for each address, the source files of its inlining chain, innermost first."""
+    out = subprocess.run(["arm-none-eabi-addr2line", "-i", "-a", "-e", image],
+                         input="\n".join(hex(a) for a in addresses), capture_output=True,
+                         text=True, check=True).stdout.splitlines()
+    chains = {}
+    current = None
+    for line in out:
+        if line.startswith("0x"):
+            current = chains.setdefault(int(line, 16), [])
+        elif current is not None:
+            current.append(line.rsplit(":", 1)[0])
+    return chains
 
 
 def demangle(names):
@@ -66,39 +117,56 @@ def run(image, machine, trace):
 
 
 def count(trace):
-    """Instructions per function: its own blocks, and (apart) the helpers' blocks it called."""
+    """Instructions per function (its own, and apart the helpers' it called) and per address (its
+    own executions, and apart the helpers' instructions called from there), with each address's
+    function."""
     # A block is known by its whole key (pc, flags, cflags): under -icount QEMU translates a
     # block again, shorter, where an instruction budget runs out inside it. Each translation
     # (IN:, its instructions) is executed at once, so the next Trace line names its key.
-    block_size = {}
-    own = collections.Counter()
-    helpers = collections.Counter()
+    block = {}  # key -> the addresses of its instructions
+    executed = collections.Counter()  # key -> executions, for the blocks of functions
+    called = collections.Counter()  # the calling block's key -> helper instructions
+    symbol = {}  # key -> the function's raw name
     translated = None
-    caller = "?"
+    caller = None
     trace_line = re.compile(r"\[(\w+/(\w+)/[^\]]*)\] ?(\S*)")
     with open(trace, errors="replace") as f:
         for line in f:
             c = line[0]
             if c == "0":  # an instruction of the block being translated: "0x0000a4fc:  ..."
-                translated += 1
+                translated.append(int(line.split(":", 1)[0], 16))
             elif c == "I":  # "IN: symbol": a new translation
-                translated = 0
+                translated = []
             elif c == "T":  # "Trace N: host [cs_base/pc/flags/cflags] symbol"
                 m = trace_line.search(line)
                 if not m:
                     continue
                 key = m.group(1)
                 if translated is not None:
-                    block_size[key] = translated
+                    block[key] = translated
                     translated = None
                 name = m.group(3) or hex(int(m.group(2), 16))
-                n = block_size.get(key, 0)
                 if HELPER.match(name):
-                    helpers[caller] += n
+                    called[caller] += len(block.get(key, ()))
                 else:
-                    own[name] += n
-                    caller = name
-    return own, helpers
+                    executed[key] += 1
+                    symbol[key] = name
+                    caller = key
+    own, helpers = collections.Counter(), collections.Counter()
+    own_at, helpers_at, symbol_at = collections.Counter(), collections.Counter(), {}
+    for key, n in executed.items():
+        own[symbol[key]] += n * len(block[key])
+        for address in block[key]:
+            own_at[address] += n
+            symbol_at[address] = symbol[key]
+    for key, n in called.items():
+        if key is None:
+            continue
+        helpers[symbol[key]] += n
+        call_site = block[key][-1] if block[key] else None
+        helpers_at[call_site] += n
+        symbol_at[call_site] = symbol[key]
+    return own, helpers, own_at, helpers_at, symbol_at
 
 
 def main():
@@ -116,20 +184,21 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         trace = args.trace or os.path.join(tmp, "qemu.trace")
         output = run(args.image, args.machine, trace)
-        own, helpers = count(trace)
+        own, helpers, own_at, helpers_at, symbol_at = count(trace)
     if "demo:" in output and "demo: ok" not in output:
         print(output + "profile_image.py: the demonstration failed", file=sys.stderr)
         return 1
     m = re.search(r"^steps=(\d+)", output, re.M)
     steps = args.steps or (int(m.group(1)) if m else 1)
     names = demangle(sorted(set(own) | set(helpers)))
+    chains = inlining_chains(args.image, sorted(symbol_at))
     parts = collections.defaultdict(lambda: [0, 0])
+    for column, counts in ((0, own_at), (1, helpers_at)):
+        for address, n in counts.items():
+            part = file_part(chains.get(address, []), names[symbol_at[address]])
+            parts[part][column] += n
     functions = collections.Counter()
-    for raw, n in own.items():
-        parts[part_of(names[raw])][0] += n
-        functions[names[raw]] += n
-    for raw, n in helpers.items():
-        parts[part_of(names[raw])][1] += n
+    for raw, n in (own + helpers).items():
         functions[names[raw]] += n
     total = sum(own.values()) + sum(helpers.values())
     timer = re.search(r"instructions_per_step=(\d+) instructions_per_loop_iteration=(\d+)", output)
