@@ -3,6 +3,7 @@
 // the offset is found and removed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -26,7 +27,7 @@ constexpr double kPeriod = 0.01;  // s
 constexpr double kWheelbase = 2.57;
 
 // Runs `seconds` of samples at 100 Hz with the given conditions; returns the next time.
-std::int64_t feed(SensorOffsetEstimator& e, std::int64_t t, double seconds, double speed,
+std::int64_t feed(SensorOffsetEstimator<>& e, std::int64_t t, double seconds, double speed,
                   double delta, double yaw, double ay, std::mt19937& rng, double noise = 2.5e-3) {
   std::normal_distribution<double> n(0.0, 1.0);
   const int steps = static_cast<int>(std::lround(seconds / kPeriod));
@@ -49,6 +50,42 @@ TEST(SensorOffsets, LearnsWhileStationaryThenApplies) {
   EXPECT_EQ(e.state(), OffsetState::kLearned);
   EXPECT_NEAR(e.yawRate(), 0.006, 3e-4);  // 500 samples of 2.5e-3 noise: sigma 1.1e-4
   EXPECT_NEAR(e.lateralAccel(), -0.2, 0.015);
+}
+
+// A float loop's estimator (SensorOffsetEstimator<float>) qualifies the same samples as the
+// double one and averages them to float's rounding: the same states and counts through a
+// stationary start, straight driving past the 30 s window and a turn.
+TEST(SensorOffsets, FloatQualifiesTheSameSamplesAndAveragesThemToFloatRounding) {
+  SensorOffsetEstimator<double> d(OffsetConfig{}, kWheelbase, kPeriod);
+  SensorOffsetEstimator<float> f(OffsetConfig{}, kWheelbase, kPeriod);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  double yaw_difference = 0.0, ay_difference = 0.0;
+  std::int64_t t = 0;
+  for (int i = 0; i < 6000; ++i, t += 10 * kMs) {
+    const double speed = i < 2000 ? 0.0 : 25.0;   // m/s: stationary, then straight
+    const double delta = i < 5000 ? 1e-4 : 0.01;  // rad: then a turn, which does not qualify
+    const double yaw = 0.006 + 2.5e-3 * n(rng);   // rad/s
+    const double ay = -0.2 + 0.1 * n(rng);        // m/s^2
+    d.update(t, true, speed, delta, true, yaw, true, ay);
+    f.update(t, true, static_cast<float>(speed), static_cast<float>(delta), true,
+             static_cast<float>(yaw), true, static_cast<float>(ay));
+    ASSERT_EQ(f.state(), d.state()) << "sample " << i;
+    ASSERT_EQ(f.samples(), d.samples()) << "sample " << i;
+    yaw_difference =
+        std::max(yaw_difference, std::fabs(static_cast<double>(f.yawRate()) - d.yawRate()));
+    ay_difference = std::max(ay_difference,
+                             std::fabs(static_cast<double>(f.lateralAccel()) - d.lateralAccel()));
+  }
+  EXPECT_EQ(d.state(), OffsetState::kLearned);
+  EXPECT_EQ(d.samples(), 4900u);
+  // Each float update rounds the mean (2^-24 of 0.006 rad/s, of 0.2 m/s^2) and the sample, and
+  // the 30 s fading mean keeps some 3,000 of those errors: about sqrt(3,000) of them in all, 2e-8
+  // and 7e-7, bounded here with a factor of about 2.5 (measured: 4.9e-9 and 2.1e-7).
+  EXPECT_LT(yaw_difference, 5e-8);  // rad/s, against a 2.5e-3 rad/s sample noise
+  EXPECT_LT(ay_difference, 2e-6);   // m/s^2
+  std::printf("float against double: yaw-rate offset %.2e rad/s, lateral %.2e m/s^2\n",
+              yaw_difference, ay_difference);
 }
 
 TEST(SensorOffsets, LearnsWhileDrivingStraightButNotInATurn) {

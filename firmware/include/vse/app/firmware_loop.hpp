@@ -176,7 +176,7 @@ class FirmwareLoop {
 
   const FrameCounters& counters() const { return counters_; }
   const FusionStatistics& statistics() const { return statistics_; }
-  const SensorOffsetEstimator& offsets() const { return offsets_; }
+  const SensorOffsetEstimator<T>& offsets() const { return offsets_; }
   const EstimateSnapshot& last() const { return last_; }
   const Filter& filter() const { return filter_; }
   const InputDecoder& decoder() const { return decoder_; }
@@ -253,17 +253,17 @@ class FirmwareLoop {
     const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
     bool row_new[3];
     for (int i = 0; i < 3; ++i) row_new[i] = isNew(rows[i], now);
-    const double speed = decoder_.sample(Quantity::kSpeed).value;
-    const double yaw_raw = decoder_.sample(Quantity::kYawRate).value;
-    const double ay_raw = decoder_.sample(Quantity::kLateralAccel).value;
-    offsets_.update(now, steering_fresh && speed_fresh, speed, delta, row_new[1], yaw_raw,
-                    row_new[2], ay_raw);
-    const double corrected[3] = {speed, yaw_raw - offsets_.yawRate(),
-                                 ay_raw - offsets_.lateralAccel()};
+    // In the filter's scalar from here: a single-precision FPU learns the offsets in hardware.
+    const auto speed = static_cast<T>(decoder_.sample(Quantity::kSpeed).value);
+    const auto yaw_raw = static_cast<T>(decoder_.sample(Quantity::kYawRate).value);
+    const auto ay_raw = static_cast<T>(decoder_.sample(Quantity::kLateralAccel).value);
+    offsets_.update(now, steering_fresh && speed_fresh, speed, static_cast<T>(delta), row_new[1],
+                    yaw_raw, row_new[2], ay_raw);
+    const T corrected[3] = {speed, yaw_raw - offsets_.yawRate(), ay_raw - offsets_.lateralAccel()};
     typename Filter::Measurement y;
     for (int i = 0; i < 3; ++i) {
       if (row_new[i]) {
-        y.value(i) = static_cast<T>(corrected[i]);
+        y.value(i) = corrected[i];
         y.present = static_cast<std::uint8_t>(y.present | (1u << i));
         used_sequence_[static_cast<int>(rows[i])] = decoder_.sample(rows[i]).sequence;
       }
@@ -329,8 +329,8 @@ class FirmwareLoop {
     e.sd_yaw_rate = static_cast<double>(filter_.standardDeviation(2));
     e.sd_fxf = static_cast<double>(filter_.standardDeviation(3));
     e.sd_fxr = static_cast<double>(filter_.standardDeviation(4));
-    e.yaw_rate_offset = offsets_.yawRate();
-    e.lateral_accel_offset = offsets_.lateralAccel();
+    e.yaw_rate_offset = static_cast<double>(offsets_.yawRate());
+    e.lateral_accel_offset = static_cast<double>(offsets_.lateralAccel());
     e.offset_state = offsets_.state();
     e.offset_samples = offsets_.samples();
   }
@@ -352,7 +352,7 @@ class FirmwareLoop {
   LoopConfig config_;
   Filter filter_;
   InputDecoder decoder_;
-  SensorOffsetEstimator offsets_;
+  SensorOffsetEstimator<T> offsets_;
   OutputEncoder encoder_;
   FrameCounters counters_;
   FusionStatistics statistics_;

@@ -11,6 +11,10 @@
 // exponential average over that span afterwards (a fading memory, so a drifting offset is
 // followed). It is applied once learned_after of samples has been seen; before, the profile's
 // initial values are applied. Heap-free, I/O-free.
+//
+// T is the arithmetic's type: the firmware loop's scalar, so that a build whose filter runs in
+// float (a single-precision FPU, where double is software) learns the offsets in float too. The
+// configuration stays double and is converted once, here.
 #pragma once
 
 #include <cmath>
@@ -40,27 +44,35 @@ enum class OffsetState : std::uint8_t {
   kLimited = 3,   // a learned offset exceeded its limit: applied clamped (a sensor fault?)
 };
 
+template <typename T = double>
 class SensorOffsetEstimator {
  public:
   // sample_period: the sensor's nominal cycle, s (turns the time constants into counts).
   SensorOffsetEstimator(const OffsetConfig& config, double wheelbase, double sample_period)
-      : config_(config),
-        wheelbase_(wheelbase),
+      : enabled_(config.enabled),
+        min_straight_speed_(static_cast<T>(config.min_straight_speed)),
+        max_kinematic_yaw_rate_(static_cast<T>(config.max_kinematic_yaw_rate)),
+        max_stationary_speed_(static_cast<T>(config.max_stationary_speed)),
+        max_yaw_rate_offset_(static_cast<T>(config.max_yaw_rate_offset)),
+        max_lateral_accel_offset_(static_cast<T>(config.max_lateral_accel_offset)),
+        initial_yaw_rate_(static_cast<T>(config.initial_yaw_rate)),
+        initial_lateral_accel_(static_cast<T>(config.initial_lateral_accel)),
+        wheelbase_(static_cast<T>(wheelbase)),
         window_samples_(countFor(config.time_constant, sample_period)),
         learned_samples_(countFor(config.learned_after, sample_period)),
         settle_ns_(static_cast<std::int64_t>(config.settle_time * 1e9)) {
-    yaw_.mean = config.initial_yaw_rate;
-    ay_.mean = config.initial_lateral_accel;
+    yaw_.mean = initial_yaw_rate_;
+    ay_.mean = initial_lateral_accel_;
   }
 
   // Once per step. inputs_fresh: speed and steering are current; delta: road-wheel angle, rad.
   // A new yaw-rate or lateral-acceleration sample (has_*) is averaged when the car qualifies.
-  void update(std::int64_t now_ns, bool inputs_fresh, double speed, double delta, bool has_yaw,
-              double yaw_rate, bool has_ay, double lateral_accel) {
-    if (!config_.enabled) return;
-    const bool stationary = inputs_fresh && std::fabs(speed) <= config_.max_stationary_speed;
-    const bool straight = inputs_fresh && speed >= config_.min_straight_speed &&
-                          std::fabs(speed * delta / wheelbase_) <= config_.max_kinematic_yaw_rate;
+  void update(std::int64_t now_ns, bool inputs_fresh, T speed, T delta, bool has_yaw, T yaw_rate,
+              bool has_ay, T lateral_accel) {
+    if (!enabled_) return;
+    const bool stationary = inputs_fresh && std::fabs(speed) <= max_stationary_speed_;
+    const bool straight = inputs_fresh && speed >= min_straight_speed_ &&
+                          std::fabs(speed * delta / wheelbase_) <= max_kinematic_yaw_rate_;
     if (!stationary && !straight) {
       qualifying_ = false;
       return;
@@ -74,17 +86,13 @@ class SensorOffsetEstimator {
     if (has_ay) add(ay_, lateral_accel);
   }
 
-  double yawRate() const {
-    return applied(yaw_, config_.initial_yaw_rate, config_.max_yaw_rate_offset);
-  }
-  double lateralAccel() const {
-    return applied(ay_, config_.initial_lateral_accel, config_.max_lateral_accel_offset);
-  }
+  T yawRate() const { return applied(yaw_, initial_yaw_rate_, max_yaw_rate_offset_); }
+  T lateralAccel() const { return applied(ay_, initial_lateral_accel_, max_lateral_accel_offset_); }
   OffsetState state() const {
     if (yaw_.count == 0 && ay_.count == 0) return OffsetState::kInitial;
     if (!learned(yaw_) || !learned(ay_)) return OffsetState::kLearning;
-    if (std::fabs(yaw_.mean) > config_.max_yaw_rate_offset ||
-        std::fabs(ay_.mean) > config_.max_lateral_accel_offset) {
+    if (std::fabs(yaw_.mean) > max_yaw_rate_offset_ ||
+        std::fabs(ay_.mean) > max_lateral_accel_offset_) {
       return OffsetState::kLimited;
     }
     return OffsetState::kLearned;
@@ -94,7 +102,7 @@ class SensorOffsetEstimator {
 
  private:
   struct Average {
-    double mean = 0.0;
+    T mean = 0;
     std::uint32_t count = 0;
   };
 
@@ -103,21 +111,28 @@ class SensorOffsetEstimator {
     return n < 1.0 ? 1u : static_cast<std::uint32_t>(n);
   }
 
-  void add(Average& a, double x) {
+  void add(Average& a, T x) {
     if (a.count < 0xFFFFFFFFu) ++a.count;
     const std::uint32_t n = a.count < window_samples_ ? a.count : window_samples_;
-    a.mean += (x - a.mean) / static_cast<double>(n);
+    a.mean += (x - a.mean) / static_cast<T>(n);
   }
 
   bool learned(const Average& a) const { return a.count >= learned_samples_; }
 
-  double applied(const Average& a, double initial, double limit) const {
+  T applied(const Average& a, T initial, T limit) const {
     if (!learned(a)) return initial;
     return a.mean > limit ? limit : (a.mean < -limit ? -limit : a.mean);
   }
 
-  OffsetConfig config_;
-  double wheelbase_;
+  bool enabled_;
+  T min_straight_speed_;        // m/s
+  T max_kinematic_yaw_rate_;    // rad/s
+  T max_stationary_speed_;      // m/s
+  T max_yaw_rate_offset_;       // rad/s
+  T max_lateral_accel_offset_;  // m/s^2
+  T initial_yaw_rate_;          // rad/s
+  T initial_lateral_accel_;     // m/s^2
+  T wheelbase_;                 // m
   std::uint32_t window_samples_;
   std::uint32_t learned_samples_;
   std::int64_t settle_ns_;
