@@ -187,8 +187,11 @@ class InputDecoder {
 
   // Whether quantity q may take the value `to` at `time_ns` (the header's rate plausibility). A
   // refusal extends, or restarts, the line of refused values towards the re-anchoring. In float:
-  // an ECU's FPU may have no double, and a limit needs no more than float's 7 digits.
-  bool plausibleRate(int q, float to, std::int64_t time_ns, std::int64_t cycle_ns) {
+  // an ECU's FPU may have no double, and a limit needs no more than float's 7 digits. Inlined by
+  // force, as E2eReceiver::check is: x86-64's GCC 12 left both out of line in the templated
+  // classify (+212 instructions a loop iteration, docs/benchmarks.md). One call site each.
+  [[gnu::always_inline]] bool plausibleRate(int q, float to, std::int64_t time_ns,
+                                            std::int64_t cycle_ns) {
     const auto max_rate = static_cast<float>(plausibility_.max_rate[q]);
     const LatchedSample& l = latch_[q];
     if (max_rate <= 0.0f || l.sequence == 0) return true;

@@ -86,8 +86,9 @@ class E2eReceiver {
     std::uint8_t lost;  // frames lost before this one (kOkSomeLost)
   };
 
-  constexpr Result check(std::uint16_t data_id, const std::uint8_t* frame, std::size_t len,
-                         std::size_t expected_len) {
+  // Inlined by force into the input decoder, its one caller (InputDecoder::plausibleRate says why).
+  [[gnu::always_inline]] constexpr Result check(std::uint16_t data_id, const std::uint8_t* frame,
+                                                std::size_t len, std::size_t expected_len) {
     if (len != expected_len || len < 2) return {E2eStatus::kError, 0};
     const std::uint8_t counter = frame[1] & 0x0Fu;
     if (counter >= kE2eCounterModulo || frame[0] != e2eCrc(data_id, frame, len)) {
