@@ -102,7 +102,7 @@ class FirmwareLoop {
         decoder_(protocol, config.e2e_max_delta, config.plausibility),
         offsets_(config.offsets, filter_config.vehicle.lf + filter_config.vehicle.lr,
                  cycleNs(protocol, Quantity::kYawRate) * 1e-9),
-        steering_ratio_(filter_config.vehicle.steering_ratio),
+        steering_ratio_(static_cast<T>(filter_config.vehicle.steering_ratio)),
         technique_(technique.code()) {
     for (int i = 0; i < protocol.message_count; ++i) {
       const can::MessageDef& m = *protocol.messages[i].message;
@@ -248,17 +248,18 @@ class FirmwareLoop {
     if (!started_) start();
 
     using Input = typename Filter::Input;
-    const double delta = steer.value / steering_ratio_;
-    const Input u(static_cast<T>(delta), static_cast<T>(ax.value));
+    // In the filter's scalar from here: on a single-precision FPU double is software (this
+    // division was some 500 instructions a step on the Cortex-M4F, the offset learning 958-1,751).
+    const T delta = static_cast<T>(steer.value) / steering_ratio_;
+    const Input u(delta, static_cast<T>(ax.value));
     const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
     bool row_new[3];
     for (int i = 0; i < 3; ++i) row_new[i] = isNew(rows[i], now);
-    // In the filter's scalar from here: a single-precision FPU learns the offsets in hardware.
     const auto speed = static_cast<T>(decoder_.sample(Quantity::kSpeed).value);
     const auto yaw_raw = static_cast<T>(decoder_.sample(Quantity::kYawRate).value);
     const auto ay_raw = static_cast<T>(decoder_.sample(Quantity::kLateralAccel).value);
-    offsets_.update(now, steering_fresh && speed_fresh, speed, static_cast<T>(delta), row_new[1],
-                    yaw_raw, row_new[2], ay_raw);
+    offsets_.update(now, steering_fresh && speed_fresh, speed, delta, row_new[1], yaw_raw,
+                    row_new[2], ay_raw);
     const T corrected[3] = {speed, yaw_raw - offsets_.yawRate(), ay_raw - offsets_.lateralAccel()};
     typename Filter::Measurement y;
     for (int i = 0; i < 3; ++i) {
@@ -364,7 +365,7 @@ class FirmwareLoop {
   std::int64_t trigger_cycle_ns_ = 10'000'000;
   std::int64_t virtual_now_ = 0;
   std::int64_t last_fused_ns_ = 0;
-  double steering_ratio_;  // handwheel / road-wheel angle
+  T steering_ratio_;  // handwheel / road-wheel angle
   std::uint32_t used_sequence_[kQuantityCount] = {};
   bool was_fresh_[3] = {};
   bool started_ = false;
