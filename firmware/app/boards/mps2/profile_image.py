@@ -39,27 +39,29 @@ HELPER = re.compile(
 # information. The estimator's files count only inside the estimator's own functions: an
 # accessor inlined into the loop is the loop's work, as the run's timer counts it.
 LIBRARY = None
+STEP = "estimator step"
+HAL = "HAL (the demonstration's CAN controller and clock)"
+OTHER = "demonstration (recording, timer, receiver, start-up, report)"
 FILE_PARTS = [
-    ("estimator step", ("/firmware/include/vse/estimator/", "/model/include/")),
+    (STEP, ("/firmware/include/vse/estimator/", "/model/include/")),
     ("input decoder", ("/vse/app/input_decoder.hpp",)),
     ("output encoder", ("/vse/app/output_encoder.hpp",)),
     ("sensor offsets", ("/vse/app/sensor_offsets.hpp",)),
     ("firmware loop", ("/firmware/include/vse/app/",)),
     (LIBRARY, ("/firmware/include/vse/can/", "/generated/vse/protocol/",
                "/hal/include/vse/hal/can_frame.hpp")),
-    ("HAL (the demonstration's CAN controller and clock)", ("/hal/",)),
-    ("demonstration (recording, timer, receiver, start-up, report)", ("/firmware/app/boards/",)),
+    (HAL, ("/hal/",)),
+    (OTHER, ("/firmware/app/boards/",)),
 ]
 SYMBOL_PARTS = [
-    ("estimator step", ("vse::estimator::",)),
+    (STEP, ("vse::estimator::",)),
     ("input decoder", ("vse::app::InputDecoder",)),
     ("output encoder", ("vse::app::OutputEncoder",)),
     ("sensor offsets", ("vse::app::SensorOffsetEstimator",)),
     ("firmware loop", ("vse::app::",)),
     ("CAN codec and E2E", ("vse::can::",)),
-    ("HAL (the demonstration's CAN controller and clock)", ("vse::hal::",)),
+    (HAL, ("vse::hal::",)),
 ]
-OTHER = "demonstration (recording, timer, receiver, start-up, report)"
 
 
 def symbol_part(name):
@@ -74,11 +76,11 @@ def symbol_part(name):
 def file_part(chain, symbol):
     """The part of an instruction whose inlining chain (files, innermost first) is `chain`,
     inside the function `symbol` (demangled)."""
-    in_estimator = symbol_part(symbol) == "estimator step"
+    in_estimator = symbol_part(symbol) == STEP
     for path in chain:
         for part, markers in FILE_PARTS:
             if any(m in path for m in markers):
-                if part == "estimator step" and not in_estimator:
+                if part == STEP and not in_estimator:
                     break
                 if part is not LIBRARY:
                     return part
@@ -213,7 +215,7 @@ def main():
     for name, n in functions.most_common(args.top):
         print(f"  {n / steps:8.0f}  {name[:110]}")
     if args.check_step is not None:
-        profiled = sum(parts["estimator step"]) / steps
+        profiled = sum(parts[STEP]) / steps
         timed = int(timer.group(1)) if timer else 0
         rel = abs(profiled - timed) / timed if timed else float("inf")
         print(f"estimator step: profiled {profiled:.0f}, timed {timed}, relative difference "
