@@ -9,7 +9,9 @@ source "$(dirname "$0")/common.sh"
 "$SIM" --maneuver dlc --mu 0.8 --seed 3 --output "$WORK/dlc.csv" --candump "$WORK/dlc.log"
 "$FIRMWARE" --replay "$WORK/dlc.log" --step-on imu --output "$WORK/offline.log" --quiet
 
-candump -L vcan0,200:700 > "$WORK/live.log" &
+# A 1 MiB receive queue, and time to drain it before candump is stopped: on a slow host,
+# user-mode Linux once ran candump late enough to lose 7 of 6,003 estimate frames.
+candump -r 1048576 -L vcan0,200:700 > "$WORK/live.log" &
 PIDS+=($!)
 "$FIRMWARE" --interface vcan0 --step-on imu 2> "$WORK/firmware.txt" &
 fw=$!
@@ -18,7 +20,7 @@ sleep 1
 canplayer -I "$WORK/dlc.log"
 sleep 1
 stop "$fw"
-sleep 0.5
+sleep 2
 kill -INT "${PIDS[0]}" 2>/dev/null || true
 cat "$WORK/firmware.txt"
 

@@ -57,7 +57,13 @@ class Sensors:
 
 def open_bus(interface):
     import can  # python3-can
-    return can.Bus(interface="socketcan", channel=interface)
+    import socket
+    bus = can.Bus(interface="socketcan", channel=interface)
+    # A receive queue of 1 MiB (the default holds a few hundred frames): user-mode Linux on a slow
+    # host once ran this client late enough for the queue to overflow, and a frame the client
+    # never read showed up as a gap in an alive counter.
+    bus.socket.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    return bus
 
 
 def send_all(bus, frames):
