@@ -119,9 +119,8 @@ def run(image, machine, trace):
 
 
 def count(trace):
-    """Instructions per function (its own, and apart the helpers' it called) and per address (its
-    own executions, and apart the helpers' instructions called from there), with each address's
-    function."""
+    """Instructions per address: its own executions, and apart the helpers' instructions called
+    from there; with each address's function."""
     # A block is known by its whole key (pc, flags, cflags): under -icount QEMU translates a
     # block again, shorter, where an instruction budget runs out inside it. Each translation
     # (IN:, its instructions) is executed at once, so the next Trace line names its key.
@@ -154,21 +153,18 @@ def count(trace):
                     executed[key] += 1
                     symbol[key] = name
                     caller = key
-    own, helpers = collections.Counter(), collections.Counter()
     own_at, helpers_at, symbol_at = collections.Counter(), collections.Counter(), {}
     for key, n in executed.items():
-        own[symbol[key]] += n * len(block[key])
         for address in block[key]:
             own_at[address] += n
             symbol_at[address] = symbol[key]
     for key, n in called.items():
         if key is None:
             continue
-        helpers[symbol[key]] += n
-        call_site = block[key][-1] if block[key] else None
+        call_site = block[key][-1]
         helpers_at[call_site] += n
         symbol_at[call_site] = symbol[key]
-    return own, helpers, own_at, helpers_at, symbol_at
+    return own_at, helpers_at, symbol_at
 
 
 def main():
@@ -186,23 +182,22 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         trace = args.trace or os.path.join(tmp, "qemu.trace")
         output = run(args.image, args.machine, trace)
-        own, helpers, own_at, helpers_at, symbol_at = count(trace)
+        own_at, helpers_at, symbol_at = count(trace)
     if "demo:" in output and "demo: ok" not in output:
         print(output + "profile_image.py: the demonstration failed", file=sys.stderr)
         return 1
     m = re.search(r"^steps=(\d+)", output, re.M)
     steps = args.steps or (int(m.group(1)) if m else 1)
-    names = demangle(sorted(set(own) | set(helpers)))
+    names = demangle(sorted(set(symbol_at.values())))
     chains = inlining_chains(args.image, sorted(symbol_at))
     parts = collections.defaultdict(lambda: [0, 0])
+    functions = collections.Counter()
     for column, counts in ((0, own_at), (1, helpers_at)):
         for address, n in counts.items():
-            part = file_part(chains.get(address, []), names[symbol_at[address]])
-            parts[part][column] += n
-    functions = collections.Counter()
-    for raw, n in (own + helpers).items():
-        functions[names[raw]] += n
-    total = sum(own.values()) + sum(helpers.values())
+            name = names[symbol_at[address]]
+            parts[file_part(chains.get(address, []), name)][column] += n
+            functions[name] += n
+    total = sum(own_at.values()) + sum(helpers_at.values())
     timer = re.search(r"instructions_per_step=(\d+) instructions_per_loop_iteration=(\d+)", output)
     print(f"{os.path.basename(args.image)}: {total} instructions in {steps} steps, "
           f"{total / steps:.0f} a step (the run's own timer: "
