@@ -25,6 +25,8 @@ constexpr double kDeg = vse::app::kDegToRad;
 static_assert(sizeof(InputDecoder) < sizeof(vse::app::InputProtocol));
 static_assert(!std::is_constructible_v<InputDecoder, vse::app::InputProtocol&&>);
 static_assert(std::is_constructible_v<InputDecoder, const vse::app::InputProtocol&>);
+// A float firmware latches float, in 16 bytes an input (the time first; 24 in double).
+static_assert(sizeof(vse::app::LatchedSample<float>) == 16);
 constexpr std::int64_t kMs = 1'000'000;
 
 class InputDecoderRate : public ::testing::Test {

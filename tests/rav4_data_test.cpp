@@ -199,19 +199,19 @@ TEST_F(Rav4Log, ACorruptedSpeedFrameIsRejectedAndCounted) {
   EXPECT_TRUE(counters.balanced());
 }
 
-// A float build decodes in float (can::decodeSingle): over the whole log, with the profile's
-// rate limits, every frame gets the double decoder's verdict and every latched value is the
-// double one to float's rounding (of raw x factor + offset: the yaw rate's offset is -125 deg/s,
-// ACCEL_Y's -18.4 m/s^2, so within 1e-5 SI; their steps are 4.3e-3 rad/s and 0.036 m/s^2).
+// A float build decodes and latches in float (can::decodeSingle): over the whole log, with the
+// profile's rate limits, every frame gets the double decoder's verdict and every latched value is
+// the double one to float's rounding (of raw x factor + offset: the yaw rate's offset is -125
+// deg/s, ACCEL_Y's -18.4 m/s^2, so within 1e-5 SI; their steps are 4.3e-3 rad/s and 0.036 m/s^2).
 TEST_F(Rav4Log, DecodingInFloatGivesTheDoubleVerdictsAndValues) {
   const vse::profile::VehicleProfile& profile = vse::test::loadedRav4();
   vse::app::InputDecoder in_double(profile.protocol, 3, profile.plausibility);
-  vse::app::InputDecoder in_float(profile.protocol, 3, profile.plausibility);
+  vse::app::BasicInputDecoder<float> in_float(profile.protocol, 3, profile.plausibility);
   vse::app::FrameCounters double_counters, float_counters;
   std::uint32_t accepted = 0;
   for (const Frame& f : *log_) {
-    const auto d = in_double.process<double>(f.frame, f.t_us * 1000, double_counters);
-    const auto s = in_float.process<float>(f.frame, f.t_us * 1000, float_counters);
+    const auto d = in_double.process(f.frame, f.t_us * 1000, double_counters);
+    const auto s = in_float.process(f.frame, f.t_us * 1000, float_counters);
     ASSERT_EQ(s.accepted, d.accepted) << "at " << f.t_us << " us";
     ASSERT_EQ(s.reason, d.reason);
     if (!d.accepted) continue;

@@ -124,9 +124,8 @@ class FirmwareLoop {
   // Periodic mode: one cycle at the clock's present time. Returns the frames processed.
   std::size_t cycle() {
     const std::int64_t now = clock_.now();
-    const std::size_t n = drain([&](const hal::RxFrame& r) {
-      decoder_.template process<T>(r.frame, r.timestamp_ns, counters_);
-    });
+    const std::size_t n =
+        drain([&](const hal::RxFrame& r) { decoder_.process(r.frame, r.timestamp_ns, counters_); });
     step(now);
     return n;
   }
@@ -137,8 +136,7 @@ class FirmwareLoop {
     // Every frame is latched at the time of the next step (a frame between two IMU frames
     // belongs to the step the next IMU frame triggers).
     return drain([&](const hal::RxFrame& r) {
-      const FrameVerdict v =
-          decoder_.template process<T>(r.frame, virtual_now_ + trigger_cycle_ns_, counters_);
+      const FrameVerdict v = decoder_.process(r.frame, virtual_now_ + trigger_cycle_ns_, counters_);
       if (v.accepted && v.triggers_step) {
         virtual_now_ += trigger_cycle_ns_;
         step(virtual_now_);
@@ -179,7 +177,7 @@ class FirmwareLoop {
   const SensorOffsetEstimator<T>& offsets() const { return offsets_; }
   const EstimateSnapshot& last() const { return last_; }
   const Filter& filter() const { return filter_; }
-  const InputDecoder& decoder() const { return decoder_; }
+  const BasicInputDecoder<T>& decoder() const { return decoder_; }
   std::int64_t staleAfter(int message) const { return stale_after_ns_[message]; }
   // The E2E receiver's view of input message i at time `now`: NOT_AVAILABLE before its first
   // frame, NO_NEW_DATA while it is stale, otherwise the status of its last frame.
@@ -235,8 +233,8 @@ class FirmwareLoop {
       was_fresh_[i] = now_fresh[i];
     }
 
-    const LatchedSample& steer = decoder_.sample(Quantity::kSteeringWheelAngle);
-    const LatchedSample& ax = decoder_.sample(Quantity::kLongitudinalAccel);
+    const auto& steer = decoder_.sample(Quantity::kSteeringWheelAngle);
+    const auto& ax = decoder_.sample(Quantity::kLongitudinalAccel);
     if (steer.sequence == 0 || ax.sequence == 0) {
       // No input yet: nothing to predict with. Report, do not step.
       e.mode = UpdateMode::kNotStepped;
@@ -248,16 +246,17 @@ class FirmwareLoop {
     if (!started_) start();
 
     using Input = typename Filter::Input;
-    // In the filter's scalar from here: on a single-precision FPU double is software (this
-    // division was some 500 instructions a step on the Cortex-M4F, the offset learning 958-1,751).
-    const T delta = static_cast<T>(steer.value) / steering_ratio_;
-    const Input u(delta, static_cast<T>(ax.value));
+    // All in the filter's scalar, the latch too: on a single-precision FPU double is software
+    // (this division was some 500 instructions a step on the Cortex-M4F, the offset learning
+    // 958-1,751).
+    const T delta = steer.value / steering_ratio_;
+    const Input u(delta, ax.value);
     const Quantity rows[3] = {Quantity::kSpeed, Quantity::kYawRate, Quantity::kLateralAccel};
     bool row_new[3];
     for (int i = 0; i < 3; ++i) row_new[i] = isNew(rows[i], now);
-    const auto speed = static_cast<T>(decoder_.sample(Quantity::kSpeed).value);
-    const auto yaw_raw = static_cast<T>(decoder_.sample(Quantity::kYawRate).value);
-    const auto ay_raw = static_cast<T>(decoder_.sample(Quantity::kLateralAccel).value);
+    const auto speed = decoder_.sample(Quantity::kSpeed).value;
+    const auto yaw_raw = decoder_.sample(Quantity::kYawRate).value;
+    const auto ay_raw = decoder_.sample(Quantity::kLateralAccel).value;
     offsets_.update(now, steering_fresh && speed_fresh, speed, delta, row_new[1], yaw_raw,
                     row_new[2], ay_raw);
     const T corrected[3] = {speed, yaw_raw - offsets_.yawRate(), ay_raw - offsets_.lateralAccel()};
@@ -310,8 +309,8 @@ class FirmwareLoop {
   // The first step starts from the measured speed when there is one (not the configured x0).
   void start() {
     started_ = true;
-    const LatchedSample& v = decoder_.sample(Quantity::kSpeed);
-    if (v.sequence > 0) filter_.restartFrom(0, v.value);
+    const auto& v = decoder_.sample(Quantity::kSpeed);
+    if (v.sequence > 0) filter_.restartFrom(0, static_cast<double>(v.value));
     last_fused_ns_ = 0;
   }
 
@@ -352,7 +351,7 @@ class FirmwareLoop {
   Clock& clock_;
   LoopConfig config_;
   Filter filter_;
-  InputDecoder decoder_;
+  BasicInputDecoder<T> decoder_;
   SensorOffsetEstimator<T> offsets_;
   OutputEncoder encoder_;
   FrameCounters counters_;

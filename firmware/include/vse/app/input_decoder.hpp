@@ -37,9 +37,10 @@
 
 namespace vse::app {
 
-struct LatchedSample {
-  double value = 0.0;          // SI
+template <typename Scalar = double>
+struct LatchedSample {         // the time first: 16 bytes in float
   std::int64_t time_ns = 0;    // when it was accepted
+  Scalar value = 0;            // SI
   std::uint32_t sequence = 0;  // accepted frames so far (0: never received)
 };
 
@@ -69,24 +70,28 @@ struct FrameVerdict {
   bool triggers_step = false;
 };
 
-class InputDecoder {
+// Scalar is the latch's: float decodes in float (can::decodeSingle) and latches float, for a
+// filter that runs in float: the same verdicts, values within float's rounding of double's, and
+// no conversion to double and back on an FPU that has no double.
+template <typename Scalar>
+class BasicInputDecoder {
  public:
+  using Sample = LatchedSample<Scalar>;
+
   // The protocol is the application's and must outlive the decoder (kVseInputProtocol, or a
   // loaded profile's): it is referred to, not copied, so that it costs an ECU no RAM.
-  explicit constexpr InputDecoder(const InputProtocol& protocol, std::uint8_t e2e_max_delta = 3,
-                                  const InputPlausibility& plausibility = {})
+  explicit constexpr BasicInputDecoder(const InputProtocol& protocol,
+                                       std::uint8_t e2e_max_delta = 3,
+                                       const InputPlausibility& plausibility = {})
       : protocol_(&protocol), plausibility_(plausibility) {
     for (auto& r : receivers_) r = can::E2eReceiver(e2e_max_delta);
   }
-  InputDecoder(InputProtocol&&, std::uint8_t = 3, const InputPlausibility& = {}) = delete;
+  BasicInputDecoder(InputProtocol&&, std::uint8_t = 3, const InputPlausibility& = {}) = delete;
 
   // Checks one frame; on acceptance latches its signals at `time_ns`. Updates the counters.
-  // Scalar float decodes in float (can::decodeSingle), for a filter that runs in float: the same
-  // verdicts, values within float's rounding of double's.
-  template <typename Scalar = double>
   FrameVerdict process(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
     ++counters.received;
-    FrameVerdict v = classify<Scalar>(f, time_ns, counters);
+    FrameVerdict v = classify(f, time_ns, counters);
     if (v.accepted) {
       ++counters.accepted;
     } else {
@@ -95,7 +100,7 @@ class InputDecoder {
     return v;
   }
 
-  const LatchedSample& sample(Quantity q) const { return latch_[static_cast<int>(q)]; }
+  const Sample& sample(Quantity q) const { return latch_[static_cast<int>(q)]; }
   // Time of the last accepted frame of message i (0 if none yet) and its sequence.
   std::int64_t lastAccepted(int i) const { return last_accepted_ns_[i]; }
   std::uint32_t acceptedCount(int i) const { return accepted_count_[i]; }
@@ -104,7 +109,6 @@ class InputDecoder {
   can::E2eStatus lastE2eStatus(int i) const { return last_e2e_[i]; }
 
  private:
-  template <typename Scalar>
   FrameVerdict classify(const hal::CanFrame& f, std::int64_t time_ns, FrameCounters& counters) {
     FrameVerdict v;
     if (f.error()) return reject(v, RejectReason::kErrorFrame);
@@ -149,7 +153,7 @@ class InputDecoder {
     bool carries[kQuantityCount] = {};
     for (int s = 0; s < b.signal_count; ++s) {
       const can::SignalDef& def = m.signal(b.signals[s].signal);
-      const auto d = decodeSignal<Scalar>(f.data, def);
+      const auto d = decodeSignal(f.data, def);
       if (d.status == can::DecodeStatus::kNotAvailable) return reject(v, RejectReason::kInvalid);
       if (d.status == can::DecodeStatus::kOutOfRange) return reject(v, RejectReason::kRange);
       const int q = static_cast<int>(b.signals[s].quantity);
@@ -164,8 +168,8 @@ class InputDecoder {
     for (int q = 0; q < kQuantityCount; ++q) {
       if (!carries[q]) continue;
       refused_[q].in_line = 0;
-      LatchedSample& l = latch_[q];
-      l.value = static_cast<double>(sums[q]);
+      Sample& l = latch_[q];
+      l.value = sums[q];
       l.time_ns = time_ns;
       ++l.sequence;
     }
@@ -176,7 +180,6 @@ class InputDecoder {
     return v;
   }
 
-  template <typename Scalar>
   static auto decodeSignal(const std::uint8_t* data, const can::SignalDef& s) {
     if constexpr (std::is_same_v<Scalar, float>) {
       return can::decodeSingle(data, s);
@@ -193,7 +196,7 @@ class InputDecoder {
   [[gnu::always_inline]] bool plausibleRate(int q, float to, std::int64_t time_ns,
                                             std::int64_t cycle_ns) {
     const auto max_rate = static_cast<float>(plausibility_.max_rate[q]);
-    const LatchedSample& l = latch_[q];
+    const Sample& l = latch_[q];
     if (max_rate <= 0.0f || l.sequence == 0) return true;
     if (distance(time_ns, l.time_ns) > kRateReferenceAge) return true;
     if (withinRate(max_rate, cycle_ns, static_cast<float>(l.value), l.time_ns, to, time_ns)) {
@@ -267,12 +270,15 @@ class InputDecoder {
   };
   Arrivals arrivals_[kMaxInputMessages];
   can::E2eReceiver receivers_[kMaxInputMessages];
-  LatchedSample latch_[kQuantityCount];
+  Sample latch_[kQuantityCount];
   std::int64_t last_accepted_ns_[kMaxInputMessages] = {};
   std::uint32_t accepted_count_[kMaxInputMessages] = {};
   can::E2eStatus last_e2e_[kMaxInputMessages] = {
       can::E2eStatus::kNotAvailable, can::E2eStatus::kNotAvailable, can::E2eStatus::kNotAvailable,
       can::E2eStatus::kNotAvailable};
 };
+
+// The decoder of the tools, the tests and a double firmware.
+using InputDecoder = BasicInputDecoder<double>;
 
 }  // namespace vse::app
