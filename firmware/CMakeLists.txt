@@ -1,11 +1,20 @@
 # The estimator core: heap-free, exception-free, I/O-free templates. The study's twelve
 # instances (six techniques, float and double) are compiled once here, with -fno-exceptions
-# -fno-rtti as an ECU builds them; techniques.hpp declares them extern.
-add_library(vse_estimator STATIC src/instances.cpp)
+# -fno-rtti as an ECU builds them; techniques.hpp declares them extern. A bare-metal image
+# compiles its one technique itself, at its own optimisation level
+# (VSE_ESTIMATOR_IMPLICIT_INSTANCES), so there the core is headers only: compiling the twelve
+# there would build what no image links.
+if(VSE_BARE_METAL)
+  add_library(vse_estimator INTERFACE)
+  target_include_directories(vse_estimator INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(vse_estimator INTERFACE vse_model)
+else()
+  add_library(vse_estimator STATIC src/instances.cpp)
+  target_include_directories(vse_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(vse_estimator PUBLIC vse_model PRIVATE vse_warnings)
+  target_compile_options(vse_estimator PRIVATE -fno-exceptions -fno-rtti)
+endif()
 add_library(vse::estimator ALIAS vse_estimator)
-target_include_directories(vse_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vse_estimator PUBLIC vse_model PRIVATE vse_warnings)
-target_compile_options(vse_estimator PRIVATE -fno-exceptions -fno-rtti)
 
 # The CAN protocol: the DBC is the single source of truth; the generator turns it into constexpr
 # tables at build time (Python standard library only).
