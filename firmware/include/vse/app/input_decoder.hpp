@@ -37,7 +37,7 @@
 
 namespace vse::app {
 
-template <typename Scalar = double>
+template <typename Scalar>
 struct LatchedSample {         // the time first: 16 bytes in float
   std::int64_t time_ns = 0;    // when it was accepted
   Scalar value = 0;            // SI
