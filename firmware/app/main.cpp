@@ -327,6 +327,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vse-firmware: %s\n", error.c_str());
     return 1;
   }
+  std::fprintf(stderr, "vse-firmware: %s: receive queue %d B\n", o.interface.c_str(),
+               bus.receiveQueueBytes());
   if (o.rt_priority > 0 && !enterRealTime(o.rt_priority)) return 1;
   vse::hal::PosixClock clock;
   clock.setInterruptFlag(&g_stop);

@@ -33,6 +33,10 @@ check "the live run sent every estimate frame the offline run did" \
 check "live and offline estimate frames are bit-identical" \
   cmp -s "$WORK/offline.frames" "$WORK/live.frames"
 check "every received frame accounted for" grep -q 'balanced=yes' "$WORK/firmware.txt"
+# The firmware asks for a 1 MiB receive queue (SocketCanBus); as root here, the kernel grants it,
+# and reports it doubled for its bookkeeping.
+queue=$(sed -n 's/^vse-firmware: vcan0: receive queue \([0-9]*\) B$/\1/p' "$WORK/firmware.txt")
+check "the firmware's receive queue is 1 MiB ($queue B granted)" test "${queue:-0}" -ge 1048576
 check "no frame rejected" test "$(counter "$WORK/firmware.txt" rejected)" -eq 0
 
 $DECODE "$WORK/live.log" --message VSE_VELOCITY > "$WORK/velocity.csv"

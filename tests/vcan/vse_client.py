@@ -61,8 +61,13 @@ def open_bus(interface):
     bus = can.Bus(interface="socketcan", channel=interface)
     # A receive queue of 1 MiB (the default holds a few hundred frames): user-mode Linux on a slow
     # host once ran this client late enough for the queue to overflow, and a frame the client
-    # never read showed up as a gap in an alive counter.
-    bus.socket.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    # never read showed up as a gap in an alive counter. SO_RCVBUFFORCE (root, as in user-mode
+    # Linux here) passes net.core.rmem_max, which caps SO_RCVBUF at 208 KiB; Python's socket
+    # module does not name it (33 in Linux's asm-generic/socket.h).
+    try:
+        bus.socket.setsockopt(socket.SOL_SOCKET, getattr(socket, "SO_RCVBUFFORCE", 33), 1 << 20)
+    except OSError:
+        bus.socket.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
     return bus
 
 

@@ -69,6 +69,10 @@ bool SocketCanBus::openSocket(std::string& error) {
   ok = ok && setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) == 0;
   ok = ok && setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) == 0;
   ok = ok && setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) == 0;
+  if (setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &kReceiveQueueBytes, sizeof(int)) != 0) {
+    // Best effort: the default queue still works, and receiveQueueBytes() says what it is.
+    (void)setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &kReceiveQueueBytes, sizeof(int));
+  }
   if (!ok) {
     error = std::string("setsockopt: ") + std::strerror(errno);
     ::close(fd);
@@ -96,6 +100,13 @@ bool SocketCanBus::openSocket(std::string& error) {
   status_.state = up ? BusState::kUp : BusState::kDown;
   last_overflow_ = 0;
   return true;
+}
+
+int SocketCanBus::receiveQueueBytes() const {
+  int bytes = 0;
+  socklen_t length = sizeof bytes;
+  if (fd_ < 0 || getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &bytes, &length) != 0) return 0;
+  return bytes;
 }
 
 void SocketCanBus::closeSocket() {

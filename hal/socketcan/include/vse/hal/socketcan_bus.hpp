@@ -4,6 +4,12 @@
 // and sends fail with ENETDOWN until it is up again); one that is removed (ENODEV) is closed and
 // reopened once it exists again. A send the queue refuses (ENOBUFS) is dropped and counted,
 // never retried. Non-blocking throughout: the loop never waits on the bus.
+//
+// The receive queue asks for kReceiveQueueBytes (Linux's default, 208 KiB, holds about 200
+// frames: 0.7 s of the firmware's inputs), so that a loop held up for a moment (a busy host, a
+// virtual machine's stall) catches up on every frame instead of losing them to the kernel's
+// overflow, which is counted either way. SO_RCVBUFFORCE passes net.core.rmem_max where the
+// process has CAP_NET_ADMIN; without it the kernel caps the request at rmem_max.
 #pragma once
 
 #include <cstddef>
@@ -18,6 +24,7 @@ namespace vse::hal {
 class SocketCanBus {
  public:
   static constexpr std::size_t kMaxFilters = 64;
+  static constexpr int kReceiveQueueBytes = 1 << 20;
 
   SocketCanBus() = default;
   SocketCanBus(const SocketCanBus&) = delete;
@@ -33,6 +40,8 @@ class SocketCanBus {
   SendResult send(const CanFrame& f);
   BusStatus status() const { return status_; }
   bool endOfInput() const { return false; }
+  // The receive queue the kernel granted, bytes (0 before open).
+  int receiveQueueBytes() const;
 
  private:
   bool openSocket(std::string& error);
