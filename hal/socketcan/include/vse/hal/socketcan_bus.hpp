@@ -5,11 +5,12 @@
 // reopened once it exists again. A send the queue refuses (ENOBUFS) is dropped and counted,
 // never retried. Non-blocking throughout: the loop never waits on the bus.
 //
-// The receive queue asks for kReceiveQueueBytes (Linux's default, 208 KiB, holds about 200
-// frames: 0.7 s of the firmware's inputs), so that a loop held up for a moment (a busy host, a
-// virtual machine's stall) catches up on every frame instead of losing them to the kernel's
-// overflow, which is counted either way. SO_RCVBUFFORCE passes net.core.rmem_max where the
-// process has CAP_NET_ADMIN; without it the kernel caps the request at rmem_max.
+// The receive queue asks for kReceiveQueueBytes (Linux's default, 208 KiB, held 278 classic
+// frames in user-mode Linux, 0.9 s of the firmware's inputs; 1 MiB held 2,731), so that a loop
+// held up for a moment (a busy host, a virtual machine's stall) catches up on every frame
+// instead of losing them to the kernel's overflow, which is counted either way. SO_RCVBUFFORCE
+// passes net.core.rmem_max where the process has CAP_NET_ADMIN; without it the kernel caps the
+// request at rmem_max.
 #pragma once
 
 #include <cstddef>
