@@ -59,7 +59,7 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
   std::free(p);
 }
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if !defined(VSE_ADDRESS_SANITIZER)
 // glibc's own entry points, so that a direct malloc call is counted too.
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);

@@ -9,7 +9,15 @@ namespace vse::tools {
 long allocationCount();
 
 // Whether direct malloc/calloc/realloc calls are counted (not under ASan, which owns malloc).
+// g++ says ASan with __SANITIZE_ADDRESS__; clang 14 only through __has_feature.
 #if defined(__SANITIZE_ADDRESS__)
+#define VSE_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VSE_ADDRESS_SANITIZER 1
+#endif
+#endif
+#if defined(VSE_ADDRESS_SANITIZER)
 inline constexpr bool kCountsMalloc = false;
 #else
 inline constexpr bool kCountsMalloc = true;
