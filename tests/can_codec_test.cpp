@@ -79,6 +79,15 @@ int checkStaticEncoding() {
     w.store(packed);
     EXPECT_EQ(flags, generic_flags) << M.name << "." << s.name << " = " << v;
     for (int b = 0; b < 8; ++b) EXPECT_EQ(packed[b], generic[b]) << M.name << "." << s.name;
+    // A float build's estimate: encoded as the double it equals.
+    const float f = static_cast<float>(v);
+    std::uint8_t generic_f[8] = {};
+    const std::uint8_t generic_f_flags = vse::can::encode(generic_f, s, static_cast<double>(f));
+    vse::can::PayloadWord wf;
+    const std::uint8_t f_flags = wf.put<M, S>(f);
+    EXPECT_EQ(f_flags, generic_f_flags) << M.name << "." << s.name << " = " << f << "f";
+    wf.store(packed);
+    for (int b = 0; b < 8; ++b) EXPECT_EQ(packed[b], generic_f[b]) << M.name << "." << s.name;
     ++checked;
   }
   // A counter or enumeration takes a whole number, encoded without floating point.
@@ -124,8 +133,9 @@ TEST(CanCodec, CompileTimeEncodingOfTheOutputFramesMatchesTheGenericCodec) {
 
 // The single-precision shortcut of a Cortex-M4F (toRawSingle) either gives toRaw's raw value,
 // with nothing clamped, or declines: over random values across and beyond each output signal's
-// range, values a float rounding error from a half step, and the range's ends. Run here on the
-// host, where put() itself does not take the shortcut.
+// range, values a float rounding error from a half step, and the range's ends, each as a double
+// (rounded to float for the shortcut) and as the float a float build's estimate would be. Run
+// here on the host, where put() itself does not take the shortcut.
 template <const vse::can::MessageDef& M, std::uint8_t S>
 void checkSingleEncoding(std::uint64_t& accepted, std::uint64_t& in_range) {
   const SignalDef& s = M.signal(S);
@@ -143,16 +153,20 @@ void checkSingleEncoding(std::uint64_t& accepted, std::uint64_t& in_range) {
         s.hasRange() ? s.minimum : static_cast<double>(vse::can::rawMin(s)) * s.factor;
     const double hi =
         s.hasRange() ? s.maximum : static_cast<double>(vse::can::rawMax(s)) * s.factor;
-    auto check = [&](double v, bool count) {
+    auto check_one = [&](double v, bool count) {
       std::int64_t expected = 0;
       const std::uint8_t flags = vse::can::toRaw(limits, v, expected);
       std::int64_t raw = -1;
-      if (vse::can::toRawSingle(single, v, raw)) {
+      if (vse::can::toRawSingle(single, static_cast<float>(v), raw)) {
         ASSERT_EQ(flags, vse::can::kEncodeOk) << M.name << "." << s.name << " = " << v;
         ASSERT_EQ(raw, expected) << M.name << "." << s.name << " = " << v;
         accepted += count;
       }
       in_range += count;
+    };
+    auto check = [&](double v, bool count) {
+      check_one(v, count);
+      check_one(static_cast<double>(static_cast<float>(v)), false);
     };
     for (int i = 0; i < 200000; ++i) {
       const double v = lo + (hi - lo) * uniform();

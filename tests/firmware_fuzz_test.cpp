@@ -76,9 +76,10 @@ class Storm {
   std::mt19937_64 rng_;
 };
 
-bool allFinite(const vse::app::EstimateSnapshot& e) {
-  for (double v : {e.vx, e.vy, e.yaw_rate, e.fxf, e.fxr, e.sideslip, e.sd_vx, e.sd_vy,
-                   e.sd_yaw_rate, e.sd_fxf, e.sd_fxr, e.sd_sideslip, e.nis}) {
+template <typename T>
+bool allFinite(const vse::app::BasicEstimateSnapshot<T>& e) {
+  for (T v : {e.vx, e.vy, e.yaw_rate, e.fxf, e.fxr, e.sideslip, e.sd_vx, e.sd_vy, e.sd_yaw_rate,
+              e.sd_fxf, e.sd_fxr, e.sd_sideslip, e.nis}) {
     if (!std::isfinite(v)) return false;
   }
   return true;

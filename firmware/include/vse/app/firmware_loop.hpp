@@ -54,11 +54,13 @@ struct FusionStatistics {
   std::uint32_t steps_with_measurements = 0;  // at least one measurement available
   std::uint32_t gated_steps = 0;              // of those, at least one rejected by the NIS gate
   std::uint32_t nis_count = 0;                // steps with a NIS (some row fused)
-  double nis_sum = 0.0;
-  double nis_dof_sum = 0.0;
+  double nis_sum = 0.0;           // double: a float sum would round away a long drive's NIS
+  std::uint64_t nis_dof_sum = 0;  // exact, and integer arithmetic on every FPU
 
   double meanNis() const { return nis_count > 0 ? nis_sum / nis_count : 0.0; }
-  double meanNisDof() const { return nis_count > 0 ? nis_dof_sum / nis_count : 0.0; }
+  double meanNisDof() const {
+    return nis_count > 0 ? static_cast<double>(nis_dof_sum) / nis_count : 0.0;
+  }
   double gatedFraction() const {
     return steps_with_measurements > 0 ? static_cast<double>(gated_steps) / steps_with_measurements
                                        : 0.0;
@@ -175,7 +177,7 @@ class FirmwareLoop {
   const FrameCounters& counters() const { return counters_; }
   const FusionStatistics& statistics() const { return statistics_; }
   const SensorOffsetEstimator<T>& offsets() const { return offsets_; }
-  const EstimateSnapshot& last() const { return last_; }
+  const BasicEstimateSnapshot<T>& last() const { return last_; }
   const Filter& filter() const { return filter_; }
   const BasicInputDecoder<T>& decoder() const { return decoder_; }
   std::int64_t staleAfter(int message) const { return stale_after_ns_[message]; }
@@ -218,7 +220,7 @@ class FirmwareLoop {
   }
 
   void step(std::int64_t now) {
-    EstimateSnapshot& e = last_;
+    BasicEstimateSnapshot<T>& e = last_;
     e.technique = technique_;
     std::uint8_t validity = 0;
     const bool steering_fresh = fresh(messageOf(Quantity::kSteeringWheelAngle), now);
@@ -286,7 +288,7 @@ class FirmwareLoop {
                               : UpdateMode::kPartial;
     e.validity = validity;
     e.faults = status.faults;
-    e.nis = static_cast<double>(status.nis);
+    e.nis = status.nis;
     e.nis_dof = status.nis_dof;
     e.reset_count = status.reset_count;
     snapshotState();
@@ -315,22 +317,22 @@ class FirmwareLoop {
   }
 
   void snapshotState() {
-    EstimateSnapshot& e = last_;
+    BasicEstimateSnapshot<T>& e = last_;
     const auto x = filter_.state();
-    e.vx = static_cast<double>(x(0));
-    e.vy = static_cast<double>(x(1));
-    e.yaw_rate = static_cast<double>(x(2));
-    e.fxf = static_cast<double>(x(3));
-    e.fxr = static_cast<double>(x(4));
-    e.sideslip = static_cast<double>(filter_.sideslip());
-    e.sd_sideslip = static_cast<double>(filter_.sideslipStandardDeviation());
-    e.sd_vx = static_cast<double>(filter_.standardDeviation(0));
-    e.sd_vy = static_cast<double>(filter_.standardDeviation(1));
-    e.sd_yaw_rate = static_cast<double>(filter_.standardDeviation(2));
-    e.sd_fxf = static_cast<double>(filter_.standardDeviation(3));
-    e.sd_fxr = static_cast<double>(filter_.standardDeviation(4));
-    e.yaw_rate_offset = static_cast<double>(offsets_.yawRate());
-    e.lateral_accel_offset = static_cast<double>(offsets_.lateralAccel());
+    e.vx = x(0);
+    e.vy = x(1);
+    e.yaw_rate = x(2);
+    e.fxf = x(3);
+    e.fxr = x(4);
+    e.sideslip = filter_.sideslip();
+    e.sd_sideslip = filter_.sideslipStandardDeviation();
+    e.sd_vx = filter_.standardDeviation(0);
+    e.sd_vy = filter_.standardDeviation(1);
+    e.sd_yaw_rate = filter_.standardDeviation(2);
+    e.sd_fxf = filter_.standardDeviation(3);
+    e.sd_fxr = filter_.standardDeviation(4);
+    e.yaw_rate_offset = offsets_.yawRate();
+    e.lateral_accel_offset = offsets_.lateralAccel();
     e.offset_state = offsets_.state();
     e.offset_samples = offsets_.samples();
   }
@@ -356,7 +358,7 @@ class FirmwareLoop {
   OutputEncoder encoder_;
   FrameCounters counters_;
   FusionStatistics statistics_;
-  EstimateSnapshot last_;
+  BasicEstimateSnapshot<T> last_;
   // Frames are drained in batches of 8 (192 bytes): a microcontroller's RAM is counted in kB, and
   // a batch only bounds one receive call, not how many frames a cycle takes.
   std::array<hal::RxFrame, 8> rx_{};

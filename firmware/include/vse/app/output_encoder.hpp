@@ -27,20 +27,24 @@ enum Validity : std::uint8_t {
 
 enum class UpdateMode : std::uint8_t { kFull = 0, kPartial = 1, kPredictOnly = 2, kNotStepped = 3 };
 
-struct EstimateSnapshot {
-  double vx = 0, vy = 0, yaw_rate = 0, fxf = 0, fxr = 0, sideslip = 0;  // SI
-  double sd_vx = 0, sd_vy = 0, sd_yaw_rate = 0, sd_fxf = 0, sd_fxr = 0, sd_sideslip = 0;
+// One step's estimate as it goes out, in the loop's scalar T: a float build encodes its float
+// estimate directly (on a single-precision FPU a conversion to double is a software call).
+template <typename T>
+struct BasicEstimateSnapshot {
+  T vx = 0, vy = 0, yaw_rate = 0, fxf = 0, fxr = 0, sideslip = 0;  // SI
+  T sd_vx = 0, sd_vy = 0, sd_yaw_rate = 0, sd_fxf = 0, sd_fxr = 0, sd_sideslip = 0;
   std::uint8_t technique = 0;
   std::uint8_t validity = 0;
   UpdateMode mode = UpdateMode::kNotStepped;
   std::uint8_t nis_dof = 0;
   std::uint32_t faults = 0;
-  double nis = 0;
+  T nis = 0;
   std::uint32_t reset_count = 0;
-  double yaw_rate_offset = 0, lateral_accel_offset = 0;  // subtracted from the sensors, SI
+  T yaw_rate_offset = 0, lateral_accel_offset = 0;  // subtracted from the sensors, SI
   OffsetState offset_state = OffsetState::kInitial;
   std::uint32_t offset_samples = 0;
 };
+using EstimateSnapshot = BasicEstimateSnapshot<double>;
 
 inline constexpr int kOutputFrames = 6;
 inline constexpr int kDiagPages = 11;
@@ -48,8 +52,9 @@ inline constexpr int kDiagPages = 11;
 class OutputEncoder {
  public:
   // Fills out[0..kOutputFrames) and returns the validity byte that went out.
-  std::uint8_t encode(const EstimateSnapshot& e, const FrameCounters& c, const hal::BusStatus& bus,
-                      hal::CanFrame (&out)[kOutputFrames]) {
+  template <typename T>
+  std::uint8_t encode(const BasicEstimateSnapshot<T>& e, const FrameCounters& c,
+                      const hal::BusStatus& bus, hal::CanFrame (&out)[kOutputFrames]) {
     namespace p = vse::protocol;
     std::uint8_t flags = 0;
     {

@@ -45,18 +45,19 @@ inline constexpr SingleEncodeLimits singleEncodeLimits(const SignalDef& s) {
           static_cast<float>(hi - 1e-6 * abs_hi - 1e-30)};
 }
 
-// toRaw's raw value computed in float, where float is certain to give it: returns false, and
-// the caller runs toRaw, for a value near the range's ends, not finite, or near a half step.
-// Why it is exact otherwise: with u = 2^-24, q = float(value) * float(1/factor) is the exact
-// value / factor within a relative 3u (three roundings; a subnormal float(value) only where q is
-// far below a step), and toRaw's double quotient within 2^-53. When q lies more than
+// toRaw's raw value of `value` computed in float, where float is certain to give it: returns
+// false, and the caller runs toRaw, for a value near the range's ends, not finite, or near a
+// half step. `value` is float(v) for the double v that toRaw is given (v itself in a float
+// build). Why it is exact otherwise: with u = 2^-24, q = float(v) * float(1/factor) is the exact
+// v / factor within a relative 3u (three roundings; a subnormal float(v) only where q is far
+// below a step), and toRaw's double quotient within 2^-53. When q lies more than
 // 3e-7 |q| + 1e-6 > 3u |q| from every half step, both round to the same integer, neither is a
 // tie, and rounding mode does not matter. When q lies between lo and hi (the range's ends and
 // the raw limits, moved inwards by more than those errors), the value is inside the range and
 // its raw value inside the raw limits, so toRaw clamps nothing. NaN fails both comparisons.
-[[gnu::always_inline]] inline bool toRawSingle(const SingleEncodeLimits& s, double value,
+[[gnu::always_inline]] inline bool toRawSingle(const SingleEncodeLimits& s, float value,
                                                std::int64_t& raw) {
-  const float q = static_cast<float>(value) * s.inv_factor;
+  const float q = value * s.inv_factor;
   if (!(q >= s.lo && q <= s.hi)) return false;
   const std::int32_t nearest = static_cast<std::int32_t>(q >= 0.0f ? q + 0.5f : q - 0.5f);
   const float from_nearest = q - static_cast<float>(nearest);  // exact (Sterbenz), within +-0.5
@@ -71,23 +72,26 @@ inline constexpr SingleEncodeLimits singleEncodeLimits(const SignalDef& s) {
 class PayloadWord {
  public:
   // Packs signal S of message M (an Intel-order signal; the payload starts zeroed, and the DBC
-  // guarantees that signals do not overlap). Returns can::encode's EncodeFlag bits.
-  template <const MessageDef& M, std::uint8_t S>
-  std::uint8_t put(double value) {
+  // guarantees that signals do not overlap). Returns can::encode's EncodeFlag bits. A float
+  // value (a float build's estimate) is encoded as the double it equals, and reaches
+  // toRawSingle without a software conversion.
+  template <const MessageDef& M, std::uint8_t S, std::floating_point V>
+  std::uint8_t put(V value) {
     constexpr const SignalDef& s = signal<M, S>();
     constexpr EncodeLimits limits = encodeLimits(s);
     constexpr SingleEncodeLimits single = singleEncodeLimits(s);
     std::int64_t raw = 0;
     std::uint8_t flags = kEncodeOk;
-    if (!(kSinglePrecisionFpu && single.usable && toRawSingle(single, value, raw))) {
-      flags = toRaw(limits, value, raw);
+    if (!(kSinglePrecisionFpu && single.usable &&
+          toRawSingle(single, static_cast<float>(value), raw))) {
+      flags = toRaw(limits, static_cast<double>(value), raw);
     }
     pack<M, S>(raw);
     return flags;
   }
 
   // Packs a whole number into a signal whose raw value is the number itself (factor 1, offset 0:
-  // counters, enumerations, bit fields): the raw value and flags of the double overload, with
+  // counters, enumerations, bit fields): the raw value and flags of the floating overload, with
   // integer arithmetic only. A single-precision FPU (Cortex-M4F) runs double in software, at
   // hundreds of instructions a signal.
   template <const MessageDef& M, std::uint8_t S, std::integral V>
