@@ -282,6 +282,9 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME eval_report
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_eval_report.py ${PROJECT_BINARY_DIR})
+  # The README's main job (tools/demo.sh) prints the summary the README quotes.
+  add_test(NAME readme_demo_summary
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_readme_demo.py ${PROJECT_BINARY_DIR})
   # vse-estimate --noise-columns reports the Q and R each technique ran with.
   add_test(NAME cli_noise_columns
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_estimate_noise_columns.py ${PROJECT_BINARY_DIR})

@@ -44,7 +44,6 @@ struct BasicEstimateSnapshot {
   OffsetState offset_state = OffsetState::kInitial;
   std::uint32_t offset_samples = 0;
 };
-using EstimateSnapshot = BasicEstimateSnapshot<double>;
 
 inline constexpr int kOutputFrames = 6;
 inline constexpr int kDiagPages = 11;
