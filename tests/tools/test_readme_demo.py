@@ -1,8 +1,7 @@
 #!/usr/bin/python3
 """The README's main job prints what the README says it prints: tools/demo.sh's vse-sim and
 vse-estimate commands, run with this build's tools, give the summary the README quotes, line
-for line (the figures are the golden outputs' in all but name, and this keeps the README's copy
-from going stale when a change moves them deliberately).
+for line, so that a change that moves the demo's figures must update the README's copy too.
 
     test_readme_demo.py BUILD_DIR
 """
@@ -46,11 +45,13 @@ class ReadmeDemo(unittest.TestCase):
         expected = readme_summary()
         self.assertEqual(len(expected), 5, expected)
         with tempfile.TemporaryDirectory() as out:
+            summaries = []  # each command's standard error; vse-estimate's is the summary
             for command in commands:
                 args = [a.replace('"$out', out).replace('"', "") for a in command[1:]]
                 tool = os.path.join(BUILD, "tools", os.path.basename(command[0]))
                 run = subprocess.run([tool, *args], capture_output=True, text=True, check=True)
-            self.assertEqual(run.stderr.splitlines(), expected)
+                summaries.append(run.stderr.splitlines())
+        self.assertEqual(summaries[1], expected)
 
 
 if __name__ == "__main__":
