@@ -194,24 +194,41 @@ void checkSingleEncodingOfMessage(std::uint64_t& accepted, std::uint64_t& in_ran
   (checkSingleEncoding<M, static_cast<std::uint8_t>(I)>(accepted, in_range), ...);
 }
 
-TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclines) {
-  namespace p = vse::protocol;
+// One test per output message, so that ctest runs them side by side: under qemu-user the whole
+// sweep took 75 s (armhf) and was the last test to finish.
+template <const vse::can::MessageDef& M>
+void expectSingleEncodingOfMessage() {
   std::uint64_t accepted = 0;
   std::uint64_t in_range = 0;
-  auto message = [&]<const vse::can::MessageDef & M>() {
-    checkSingleEncodingOfMessage<M>(accepted, in_range, std::make_index_sequence<M.signal_count>{});
-  };
-  message.operator()<p::kVseVelocity>();
-  message.operator()<p::kVseYawForce>();
-  message.operator()<p::kVseSigma>();
-  message.operator()<p::kVseStatus>();
-  message.operator()<p::kVseOffsets>();
-  // At least the 15 scaled signals (the CRC, counters and enumerations take part too).
-  EXPECT_GE(in_range, 15u * 200000u);
+  checkSingleEncodingOfMessage<M>(accepted, in_range, std::make_index_sequence<M.signal_count>{});
+  // Every scaled signal takes part (the CRC, counters and enumerations may too).
+  std::uint64_t scaled = 0;
+  for (std::uint8_t i = 0; i < M.signal_count; ++i) {
+    scaled += M.signal(i).factor != 1.0 || M.signal(i).offset != 0.0;
+  }
+  EXPECT_GT(scaled, 0u) << M.name;
+  EXPECT_GE(in_range, scaled * 200000u) << M.name;
   // The shortcut is what almost every value takes: the rest pays for double in software.
-  EXPECT_GT(static_cast<double>(accepted), 0.99 * static_cast<double>(in_range));
-  std::printf("single-precision encoding took %.4f %% of in-range values\n",
+  EXPECT_GT(static_cast<double>(accepted), 0.99 * static_cast<double>(in_range)) << M.name;
+  std::printf("%.*s: single-precision encoding took %.4f %% of in-range values\n",
+              static_cast<int>(M.name.size()), M.name.data(),
               100.0 * static_cast<double>(accepted) / static_cast<double>(in_range));
+}
+
+TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclinesVelocity) {
+  expectSingleEncodingOfMessage<vse::protocol::kVseVelocity>();
+}
+TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclinesYawForce) {
+  expectSingleEncodingOfMessage<vse::protocol::kVseYawForce>();
+}
+TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclinesSigma) {
+  expectSingleEncodingOfMessage<vse::protocol::kVseSigma>();
+}
+TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclinesStatus) {
+  expectSingleEncodingOfMessage<vse::protocol::kVseStatus>();
+}
+TEST(CanCodec, SinglePrecisionEncodingGivesTheDoubleResultOrDeclinesOffsets) {
+  expectSingleEncodingOfMessage<vse::protocol::kVseOffsets>();
 }
 
 // decodeSingle's verdict is decode()'s, and its value decode()'s within float's rounding, for
