@@ -3,9 +3,12 @@
 // profile is the built-in protocol, and every profile mistake names its file and line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <fstream>
+#include <ostream>
 #include <sstream>
 #include <string>
 
@@ -249,12 +252,16 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_EQ(c.diagonal_q, defaults.diagonal_q);
   EXPECT_EQ(c.q0, defaults.q0);
   EXPECT_EQ(c.r0, defaults.r0);
-  EXPECT_EQ(c.stiffness_uncertainty, defaults.stiffness_uncertainty);
+  EXPECT_EQ(c.stiffness_uncertainty, 0.1) << "the RAV4's stiffnesses are scaled, not measured";
 
   std::string text = readFile(kRav4Profile);
-  text +=
-      "\n[filter]\nadapt_noise = both\ninput_noise = 0.0002,0.05\nq_form = diagonal\n"
-      "q0 = 0.0004,4e-05,4e-05,1e5,1e5\nr0 = 0.01,4e-05,0.04\nstiffness_uncertainty = 0.05\n";
+  const std::string section = "[filter]\nstiffness_uncertainty = 0.1\n";
+  const auto at = text.find(section);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, section.size(),
+               "[filter]\nadapt_noise = both\ninput_noise = 0.0002,0.05\nq_form = diagonal\n"
+               "q0 = 0.0004,4e-05,4e-05,1e5,1e5\nr0 = 0.01,4e-05,0.04\n"
+               "stiffness_uncertainty = 0.05\n");
   ASSERT_TRUE(vse::profile::parseProfile(text, kRav4Profile, p, error)) << error;
   c = defaults;
   p.tunables.applyTo(c);
@@ -275,6 +282,19 @@ struct ProfileMistake {
   const char* to;    // what the mistake makes of it
   const char* expected;
 };
+
+// Named by what it is, not by gtest's dump of the struct's pointers (ASLR made them differ from
+// one build's test list to the next).
+void PrintTo(const ProfileMistake& m, std::ostream* os) {
+  *os << m.what;
+}
+std::string mistakeName(const testing::TestParamInfo<ProfileMistake>& info) {
+  std::string name = info.param.what;
+  std::replace_if(
+      name.begin(), name.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); },
+      '_');
+  return name;
+}
 
 class ProfileMistakes : public testing::TestWithParam<ProfileMistake> {};
 
@@ -334,20 +354,21 @@ INSTANTIATE_TEST_SUITE_P(
         ProfileMistake{"unknown key", "unit = deg\nsign = +1", "unit = deg\nscale = 2\nsign = +1",
                        "unknown key 'scale' in [steering_wheel_angle]"},
         ProfileMistake{"unknown section", "[offsets]", "[offset]", "unknown section [offset]"},
-        ProfileMistake{"unknown filter key", "[offsets]", "[filter]\nadapt = q\n\n[offsets]",
+        ProfileMistake{"unknown filter key", "stiffness_uncertainty = 0.1", "adapt = q",
                        "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, q0, r0, "
                        "stiffness_uncertainty)"},
-        ProfileMistake{"bad r0", "[offsets]", "[filter]\nr0 = 0.0025,0,0.01\n\n[offsets]",
+        ProfileMistake{"bad r0", "stiffness_uncertainty = 0.1", "r0 = 0.0025,0,0.01",
                        "[filter]: r0 '0.0025,0,0.01': expected VX,R,AY, three variances > 0"},
-        ProfileMistake{"bad filter value", "[offsets]",
-                       "[filter]\nstiffness_uncertainty = 5%\n\n[offsets]",
+        ProfileMistake{"bad filter value", "stiffness_uncertainty = 0.1",
+                       "stiffness_uncertainty = 5%",
                        "[filter]: stiffness_uncertainty '5%': expected a fraction from 0 to 1"},
-        ProfileMistake{"bad input noise", "[offsets]", "[filter]\ninput_noise = 0.1\n\n[offsets]",
+        ProfileMistake{"bad input noise", "stiffness_uncertainty = 0.1", "input_noise = 0.1",
                        "input_noise '0.1': expected SD_DELTA,SD_AX, two numbers >= 0"},
         ProfileMistake{"bad rate limit", "unit = deg\nsign = +1",
                        "unit = deg\nsign = +1\nmax_rate = -5",
                        "[steering_wheel_angle]: max_rate '-5': expected a number >= 0 (deg per "
-                       "second; 0: not checked)"}));
+                       "second; 0: not checked)"}),
+    mistakeName);
 
 // A quantity's `max_rate`, in its section's unit per second, becomes the loop's rate limit in SI;
 // without it the built-in limits stand (vse/app/input_decoder.hpp).

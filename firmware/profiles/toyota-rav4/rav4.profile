@@ -69,3 +69,9 @@ mu = 0.8
 
 [offsets]
 enabled = yes
+
+# The cornering stiffnesses above are scaled from another car, not measured: counted as known to
+# 10 % (docs/real-data.md). Without it the filters' sideslip sigma leaves out the tire model's
+# error, which the innovations do not show (docs/results-commentary.md).
+[filter]
+stiffness_uncertainty = 0.1

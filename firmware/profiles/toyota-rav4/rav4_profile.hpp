@@ -106,7 +106,7 @@ inline constexpr vse::estimator::TunableOptions kTunables{
     .q_form = std::nullopt,
     .q0 = std::nullopt,
     .r0 = std::nullopt,
-    .stiffness_uncertainty = std::nullopt,
+    .stiffness_uncertainty = 0.1,
 };
 
 inline constexpr vse::app::ProfileSettings kSettings{kPlausibility, kOffsets, kVehicle,
