@@ -3,7 +3,8 @@
 vary a setting (adapting both covariances or one; the adapted Q full or diagonal) agree with
 the study's own tables: the column of the default setting, which the study runs, is the
 summary's figure, and the other columns come from other filters (they differ from it); with
---q-form diagonal that column is the diagonal one; --stiffness-uncertainty reaches the study;
+--q-form diagonal that column is the diagonal one; --stiffness-uncertainty reaches the study,
+and the stiffness table's column for it is the study's;
 and the noise-exact EKF's table agrees with the study, is consistent, and beats the default
 tunables, and the same EKF told the truth's forces beats both.
 
@@ -20,6 +21,8 @@ BUILD = sys.argv.pop(1) if len(sys.argv) > 1 else "build/release"
 EVAL = os.path.join(BUILD, "tools", "vse-eval")
 ADAPTIVE = ("CM-RAEKF", "MLP-RAEKF", "CM-RAUKF", "MLP-RAUKF")
 MANOEUVRES = ("sine", "dlc", "jturn", "fishhook", "slalom")
+# The fixed UKF and the CM-RAUKF give the EKF's and the CM-RAEKF's figures: left out.
+STIFFNESS_TECHNIQUES = ("EKF", "CM-RAEKF", "MLP-RAEKF", "MLP-RAUKF")
 
 
 def section(text, title):
@@ -50,7 +53,8 @@ class EvalReport(unittest.TestCase):
 
     def test_every_section_is_there(self):
         for title in ("Matched truth", "Magic Formula truth", "Adapting one covariance",
-                      "Adapted Q: full or diagonal", "Against a filter that knows the noise",
+                      "Adapted Q: full or diagonal", "Counting the tire model's error",
+                      "Against a filter that knows the noise",
                       "Sensitivity", "Robustness"):
             self.assertIn("\n## " + title, self.text)
 
@@ -86,6 +90,20 @@ class EvalReport(unittest.TestCase):
         self.check_variant_table("Adapted Q: full or diagonal",
                                  ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 0, (1,))
 
+    def test_stiffness_table_agrees_with_the_study(self):
+        # 0 / 0.05 / 0.1 at both frictions; 0 is the default. With Magic Formula tires at mu 0.8
+        # counting the error makes the MLP-RAEKF's sideslip sigma honest (beta NEES, 1 if
+        # consistent): well above 1 without, at most half that and below 3 at 0.1
+        self.check_variant_table("Counting the tire model's error", STIFFNESS_TECHNIQUES,
+                                 ("0.8", "0.4"), 0, (1, 2))
+        for r in rows(section(self.text, "Counting the tire model's error"))[1:]:
+            if r[0] == "Magic Formula" and r[1] in ("sine", "dlc") and r[2:4] == ["0.8",
+                                                                                  "MLP-RAEKF"]:
+                beta_nees = [float(v) for v in r[7].split(" / ")]
+                self.assertGreater(beta_nees[0], 3.0, r)
+                self.assertLess(beta_nees[2], 0.5 * beta_nees[0], r)
+                self.assertLess(beta_nees[2], 3.0, r)
+
     def test_q_form_option_reaches_the_study(self):
         # --q-form diagonal: the study's tables run the diagonal form, the column it fills
         with tempfile.TemporaryDirectory() as tmp:
@@ -108,6 +126,9 @@ class EvalReport(unittest.TestCase):
         self.assertIn("--stiffness-uncertainty 0.05", text.splitlines()[2])
         self.assertGreater(beta_nees(self.text), 5.0)
         self.assertLess(beta_nees(text), 3.0)
+        # its column of the stiffness table is the study's
+        self.check_variant_table("Counting the tire model's error", STIFFNESS_TECHNIQUES,
+                                 ("0.8", "0.4"), 1, (0, 2), text)
 
     def test_r0_and_q0_options_reach_the_study(self):
         # --r0 at 100 times the default R0 (and --q0 at its default): the header and the setup

@@ -343,6 +343,41 @@ void writeQFormTable(std::ostream& md, const Results& res, int seeds,
   writeVariantRows(md, res, seeds, car, v);
 }
 
+// The cornering stiffnesses counted as uncertain (FilterConfig::stiffness_uncertainty) or not:
+// the tire model's error, which the innovations do not show (docs/estimator.md). 0, 0.05 and 0.1,
+// and the study's own value if it is another. The fixed UKF and the CM-RAUKF are left out: they
+// give the EKF's and the CM-RAEKF's figures to three digits.
+void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
+                         const model::VehicleParams& car, const estimator::FilterConfig& study) {
+  std::vector<double> values = {0.0, 0.05, 0.1};
+  if (std::find(values.begin(), values.end(), study.stiffness_uncertainty) == values.end()) {
+    values.push_back(study.stiffness_uncertainty);
+    std::sort(values.begin(), values.end());
+  }
+  Variants v{{}, {}, 0, {kFrictions[0], kFrictions[1]}, [](Technique t) {
+               return t.filter == FilterKind::kEkf || t.adapt == estimator::AdaptKind::kMlp;
+             }};
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    std::ostringstream label;
+    label << values[c];
+    v.labels.push_back(label.str());
+    v.configs.push_back(study);
+    v.configs.back().stiffness_uncertainty = values[c];
+    if (values[c] == study.stiffness_uncertainty) v.main = c;
+  }
+  md << "\n## Counting the tire model's error\n\n"
+     << "The filters count each axle's cornering stiffness as known to a relative one-sigma of "
+     << v.labels[0];
+  for (std::size_t c = 1; c < values.size(); ++c) md << " / " << v.labels[c];
+  md << " (`--stiffness-uncertainty`; " << v.labels[v.main]
+     << " is the tables above): the Magic Formula tires are not the model's linear ones, an "
+        "error the innovations do not show (docs/estimator.md). The fixed UKF and the CM-RAUKF "
+        "give the EKF's and the CM-RAEKF's figures to three digits and are left out. Mean over "
+        "the "
+     << seeds << " seeds.\n\n";
+  writeVariantRows(md, res, seeds, car, v);
+}
+
 // The matched truth's noise is known exactly: the truth adds none of its own, so the only process
 // noise is the input sensors' (which the input-noise term carries), and the sensors' sigmas are
 // the simulator's. A fixed EKF given exactly that (Q of Vx, Vy and r zero, R the simulated
@@ -599,6 +634,7 @@ int main(int argc, char** argv) {
   }
   writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
   writeQFormTable(md, res, seeds, car, config);
+  writeStiffnessTable(md, res, seeds, car, config);
   writeNoiseExactTable(md, res, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
