@@ -20,6 +20,7 @@ add_executable(vse_unit_tests
   noise_adaptation_test.cpp
   consistency_test.cpp
   tire_test.cpp
+  portable_math_test.cpp
   robustness_test.cpp
   determinism_test.cpp
   filter_restart_test.cpp
@@ -42,31 +43,15 @@ target_link_libraries(vse_no_alloc_tests PRIVATE vse_estimator vse_app vse_hal_m
 target_compile_options(vse_no_alloc_tests PRIVATE -Wall -Wextra -Werror -Wno-mismatched-new-delete)
 gtest_discover_tests(vse_no_alloc_tests DISCOVERY_TIMEOUT 60)
 
-# Golden output: the default technique (MLP-RAEKF, double) and the float build on the example log.
-# A cross build compares the double output with the host's golden file within a relative 1e-6
-# (aarch64 and armhf libm round some results differently; measured 5.7e-12, docs/targets.md),
-# and the float output with its own platform's golden file, byte for byte: float's last-bit
-# differences are larger (sideslip up to 1.3e-8 rad from x86-64's, axle forces up to 0.036 N),
-# so only the platform's own file pins every bit.
-set(golden_tolerance_double "")
-set(golden_suffix_float "")
-if(CMAKE_CROSSCOMPILING)
-  set(golden_tolerance_double "--rel 1e-6")
-  set(golden_suffix_float ".${CMAKE_SYSTEM_PROCESSOR}")
-endif()
+# Golden output: the default technique (MLP-RAEKF, double) and the float build on the example log,
+# byte for byte on every platform: the cross builds compute the host's bits (docs/targets.md,
+# "Same results everywhere").
 foreach(variant IN ITEMS double float)
-  set(suffix "")
-  set(tolerance "")
-  if(variant STREQUAL "float")
-    set(suffix "${golden_suffix_float}")
-  else()
-    set(tolerance "${golden_tolerance_double}")
-  endif()
   add_test(NAME golden_output_${variant}
-    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" "-DTOLERANCE=${tolerance}"
+    COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}"
       -DPROGRAM=$<TARGET_FILE:vse-estimate> -DINPUT_OPTION=--input
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv
-      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.golden_${variant}${suffix}.csv
+      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.golden_${variant}.csv
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/example_sine.out_${variant}.csv
       -DARGS=--scalar\ ${variant}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_golden.cmake)

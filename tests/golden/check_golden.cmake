@@ -2,8 +2,7 @@
 # be byte-identical to the committed reference. A deliberate numerical change regenerates the
 # reference (see tests/data/README.md) in the same commit.
 #   cmake -DPROGRAM=<exe> -DINPUT_OPTION=<--input|--replay> -DINPUT=<file> -DREFERENCE=<file>
-#         -DOUTPUT=<file> [-DARGS=...] [-DEMULATOR=...] [-DTOLERANCE=...] -P check_golden.cmake
-# TOLERANCE (arguments of compare_numeric.py): compare numbers within it instead of bytes.
+#         -DOUTPUT=<file> [-DARGS=...] [-DEMULATOR=...] -P check_golden.cmake
 separate_arguments(extra UNIX_COMMAND "${ARGS}")
 # EMULATOR: how a cross build runs the program (qemu-user), empty on the host.
 separate_arguments(emulator UNIX_COMMAND "${EMULATOR}")
@@ -12,10 +11,6 @@ execute_process(
   RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${PROGRAM} failed with ${rc}")
-endif()
-include(${CMAKE_CURRENT_LIST_DIR}/compare_tolerant.cmake)
-if(TOLERANCE)
-  return()  # compared within the tolerance above
 endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUTPUT} ${REFERENCE} RESULT_VARIABLE diff)
 if(NOT diff EQUAL 0)

@@ -34,7 +34,6 @@ add_dependencies(vse_demo vse_mps2_recording)
 
 set(reference ${CMAKE_CURRENT_SOURCE_DIR}/reference.txt)
 set(car_reference ${CMAKE_CURRENT_SOURCE_DIR}/car_reference.txt)
-set(float_digests ${CMAKE_CURRENT_SOURCE_DIR}/float_digests.txt)
 set(techniques EKF CM-RAEKF MLP-RAEKF UKF CM-RAUKF MLP-RAUKF)
 
 if(NOT VSE_BARE_METAL)
@@ -96,7 +95,7 @@ foreach(scalar IN LISTS scalars)
       add_test(NAME demo_${technique}_${scalar}_${opt}
         COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:${image}>
           -DREFERENCE=${reference} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/${image}.txt
-          -DCOMPARE=${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py -DFLOAT_DIGESTS=${float_digests} -DRUN=demo
+          -DCOMPARE=${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py
           -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
       set_tests_properties(demo_${technique}_${scalar}_${opt} PROPERTIES TIMEOUT 300)
       list(APPEND images demo_${technique}_${scalar}_${opt})
@@ -119,7 +118,7 @@ foreach(scalar IN LISTS scalars)
   add_test(NAME car_demo_MLP-RAEKF_${scalar}_O2
     COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:${image}>
       -DREFERENCE=${car_reference} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/${image}.txt
-      -DCOMPARE=${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py -DFLOAT_DIGESTS=${float_digests} -DRUN=car
+      -DCOMPARE=${CMAKE_CURRENT_SOURCE_DIR}/compare_demo.py
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_demo.cmake)
   set_tests_properties(car_demo_MLP-RAEKF_${scalar}_O2 PROPERTIES TIMEOUT 300)
   list(APPEND images car_demo_MLP-RAEKF_${scalar}_O2)

@@ -22,6 +22,7 @@
 #include "vse/estimator/linalg.hpp"
 #include "vse/estimator/noise_adaptation.hpp"
 #include "vse/estimator/status.hpp"
+#include "vse/model/portable_math.hpp"
 
 namespace vse::estimator {
 
@@ -150,8 +151,7 @@ class FilterCore {
   // Sideslip angle beta = atan(Vy / Vx), rad; atan2 on |Vx| so that it is finite at standstill.
   T sideslip() const {
     using std::abs;
-    using std::atan2;
-    return atan2(x_(1) * scale(1), abs(x_(0) * scale(0)));
+    return model::portable::atan2(x_(1) * scale(1), abs(x_(0) * scale(0)));
   }
 
   // One-sigma of sideslip(), rad: the (Vx, Vy) block of P carried through atan2(Vy, |Vx|) to

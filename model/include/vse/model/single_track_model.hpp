@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "vse/model/portable_math.hpp"
 #include "vse/model/tire.hpp"
 #include "vse/model/unroll.hpp"
 #include "vse/model/vehicle_params.hpp"
@@ -108,8 +109,6 @@ class SingleTrackModel {
 
   // vx is the current estimate of Vx; previous is last step's mode (for the hysteresis).
   Context context(const Input& u, const T& vx, LateralMode previous) const {
-    using std::cos;
-    using std::sin;
     Context c{};
     T delta = u(kSteer);
     c.steering_clamped = false;
@@ -121,8 +120,8 @@ class SingleTrackModel {
       c.steering_clamped = true;
     }
     c.delta = delta;
-    c.sin_delta = sin(delta);
-    c.cos_delta = cos(delta);
+    c.sin_delta = portable::sin(delta);  // the same bits on every platform (portable_math.hpp)
+    c.cos_delta = portable::cos(delta);
     c.tan_delta = c.sin_delta / c.cos_delta;  // |delta| <= max_steering_angle < pi/2
     c.fz = loads_(u(kAx));
     c.cf = front_stiffness_(c.fz.front);
