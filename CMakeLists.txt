@@ -30,15 +30,15 @@ target_compile_options(vse_warnings INTERFACE
 
 # No fused multiply-add contraction: the host, the Linux ECUs and the microcontrollers then
 # compute the same expressions the same way, and a software-in-the-loop run on the host predicts
-# the ECU's output (docs/targets.md: with contraction the float MLP-RAEKF's sideslip RMSE moved
-# 16 % between x86-64 and ARM; without, 7e-4). It costs the Cortex-M4F 7 % more instructions.
+# the ECU's output (docs/targets.md: with contraction the float MLP-RAEKF's sideslip RMSE once
+# moved 16 % between x86-64 and ARM). It cost the Cortex-M4F 7 % more instructions.
 add_compile_options(-ffp-contract=off)
 # No SIMD in Eigen either: its packet code sums in another order than the scalar code the
 # microcontrollers run (and SSE's order is not NEON's), so with it the host's float estimates
 # differed from the boards' in last bits. Without it, and with the model's sin, cos and atan2
 # from basic operations (vse/model/portable_math.hpp), every platform computes the same bits:
-# the host's float frames are the Cortex-M4F's. It costs the x86-64 steps 1-9 % more
-# instructions (docs/benchmarks.md).
+# the host's float frames are the Cortex-M4F's. It costs the x86-64 steps 2-12 % more
+# instructions (docs/benchmarks.md); the microcontrollers have no SIMD to lose.
 add_compile_definitions(EIGEN_DONT_VECTORIZE)
 
 if(VSE_SANITIZERS)

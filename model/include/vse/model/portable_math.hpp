@@ -24,31 +24,25 @@ struct Terms {
   T c[N];
 };
 
-// (-1)^k / (2k+1)!, to x^21 (double) or x^13 (float).
-template <typename T>
-inline constexpr auto kSinTerms = [] {
-  constexpr int n = std::is_same_v<T, float> ? 7 : 11;
-  Terms<T, n> t{};
-  double factorial = 1.0;
-  for (int k = 0; k < n; ++k) {
-    if (k > 0) factorial *= (2.0 * k) * (2.0 * k + 1.0);
+// (-1)^k / (2k+P)!, k < N: the Taylor coefficients of sin (P = 1) and cos (P = 0).
+template <typename T, int N, int P>
+constexpr Terms<T, N> alternatingFactorialTerms() {
+  Terms<T, N> t{};
+  double factorial = 1.0;  // (2k+P)!, exact in double up to 22!
+  for (int k = 0; k < N; ++k) {
+    if (k > 0) factorial *= (2.0 * k + P - 1.0) * (2.0 * k + P);
     t.c[k] = T((k % 2 == 0 ? 1.0 : -1.0) / factorial);
   }
   return t;
-}();
+}
 
-// (-1)^k / (2k)!, to x^22 (double) or x^14 (float).
+// sin to x^21 (double) or x^13 (float), cos to x^22 or x^14.
 template <typename T>
-inline constexpr auto kCosTerms = [] {
-  constexpr int n = std::is_same_v<T, float> ? 8 : 12;
-  Terms<T, n> t{};
-  double factorial = 1.0;
-  for (int k = 0; k < n; ++k) {
-    if (k > 0) factorial *= (2.0 * k - 1.0) * (2.0 * k);
-    t.c[k] = T((k % 2 == 0 ? 1.0 : -1.0) / factorial);
-  }
-  return t;
-}();
+inline constexpr auto kSinTerms =
+    alternatingFactorialTerms<T, std::is_same_v<T, float> ? 7 : 11, 1>();
+template <typename T>
+inline constexpr auto kCosTerms =
+    alternatingFactorialTerms<T, std::is_same_v<T, float> ? 8 : 12, 0>();
 
 // (-1)^k / (2k+1), to w^29 (double) or w^15 (float).
 template <typename T>
