@@ -277,9 +277,9 @@ if(NOT CMAKE_CROSSCOMPILING)
   # C++ tests' own and its documented figures hold (numpy from Debian).
   add_test(NAME noise_identifiability
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_noise_identifiability.py)
-  # The two longest of the suite (eval_report 8 s, 81 s under ASan), started first: a fresh
-  # clone has no timings for ctest to order by, and at the end of the list the sanitize preset's
-  # eval_report ran alone on one core for its last 60 s.
+  # The two longest of the suite (eval_report 4 s, 65 s under ASan with its four reports two at
+  # a time), started first: a fresh clone has no timings for ctest to order by, and at the end
+  # of the list the sanitize preset's eval_report ran alone on one core for its last 60 s.
   set_tests_properties(eval_report noise_identifiability PROPERTIES COST 100)
 endif()
 add_test(NAME readme_frame_table_matches_dbc

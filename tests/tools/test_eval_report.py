@@ -10,8 +10,8 @@ tunables, and the same EKF told the truth's forces beats both.
 
   test_eval_report.py BUILD_DIR
 """
+import concurrent.futures
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -36,7 +36,16 @@ def rows(text):
             for line in text.splitlines() if line.startswith("| ") and "---" not in line]
 
 
-def report(tmp, *options):
+# The study's default report and the options whose reports the tests compare with it.
+OPTIONS = {
+    "default": (),
+    "q-form": ("--q-form", "diagonal"),
+    "stiffness": ("--stiffness-uncertainty", "0.05"),
+    "r0-q0": ("--r0", "0.25,0.001,1", "--q0", "0.0001,1e-05,1e-05,25000,25000"),
+}
+
+
+def report(tmp, options):
     """vse-eval's report for one seed, with `options`."""
     path = os.path.join(tmp, "results.md")
     subprocess.run([EVAL, "--seeds", "1", "--no-timing", "--output", path, "--data",
@@ -48,8 +57,15 @@ def report(tmp, *options):
 class EvalReport(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
+        # Two at a time, one a core: under AddressSanitizer a report takes about 30 s.
         cls.tmp = tempfile.TemporaryDirectory()
-        cls.text = report(cls.tmp.name)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+            futures = {}
+            for name, options in OPTIONS.items():
+                os.mkdir(os.path.join(cls.tmp.name, name))
+                futures[name] = pool.submit(report, os.path.join(cls.tmp.name, name), options)
+            cls.reports = {name: f.result() for name, f in futures.items()}
+        cls.text = cls.reports["default"]
 
     def test_every_section_is_there(self):
         for title in ("Matched truth", "Magic Formula truth", "Adapting one covariance",
@@ -106,8 +122,7 @@ class EvalReport(unittest.TestCase):
 
     def test_q_form_option_reaches_the_study(self):
         # --q-form diagonal: the study's tables run the diagonal form, the column it fills
-        with tempfile.TemporaryDirectory() as tmp:
-            text = report(tmp, "--q-form", "diagonal")
+        text = self.reports["q-form"]
         self.assertIn("--q-form diagonal", text.splitlines()[2])
         self.check_variant_table("Adapted Q: full or diagonal",
                                  ("CM-RAEKF", "CM-RAUKF", "MLP-RAUKF"), ("0.8", "0.4"), 1, (0,),
@@ -121,8 +136,7 @@ class EvalReport(unittest.TestCase):
                 if len(r) == 10 and r[:3] == ["sine", "0.8", "MLP-RAEKF"]:
                     return float(r[7])
             self.fail("no Magic Formula sine row for the MLP-RAEKF")
-        with tempfile.TemporaryDirectory() as tmp:
-            text = report(tmp, "--stiffness-uncertainty", "0.05")
+        text = self.reports["stiffness"]
         self.assertIn("--stiffness-uncertainty 0.05", text.splitlines()[2])
         self.assertGreater(beta_nees(self.text), 5.0)
         self.assertLess(beta_nees(text), 3.0)
@@ -140,8 +154,7 @@ class EvalReport(unittest.TestCase):
                 if len(r) == 10 and r[:3] == ["sine", "0.8", "MLP-RAEKF"]:
                     return float(r[8])
             self.fail("no matched sine row for the MLP-RAEKF")
-        with tempfile.TemporaryDirectory() as tmp:
-            text = report(tmp, "--r0", "0.25,0.001,1", "--q0", "0.0001,1e-05,1e-05,25000,25000")
+        text = self.reports["r0-q0"]
         self.assertIn("--q0 0.0001,1e-05,1e-05,25000,25000 --r0 0.25,0.001,1", text.splitlines()[2])
         self.assertIn("Q0 = diag(0.0001,1e-05,1e-05,25000,25000) per 10 ms", text)
         self.assertIn("R0 = diag(0.25,0.001,1)", text)
