@@ -246,12 +246,18 @@ struct Variants {
   std::size_t main;
   std::vector<double> frictions;
   bool (*include)(Technique);
+
+  // "a / b / ...", as the cells list the variants.
+  std::string joinedLabels() const {
+    std::string names;
+    for (const std::string& l : labels) names += (names.empty() ? "" : " / ") + l;
+    return names;
+  }
 };
 
 void writeVariantRows(std::ostream& md, const Results& res, int seeds,
                       const model::VehicleParams& car, const Variants& v) {
-  std::string names;
-  for (const std::string& l : v.labels) names += (names.empty() ? "" : " / ") + l;
+  const std::string names = v.joinedLabels();
   md << "| truth | manoeuvre | μ | technique | β RMSE " << names << " (rad) | r RMSE " << names
      << " (rad/s) | NEES " << names << " | β NEES " << names << " |\n"
      << "|---|---|---|---|---|---|---|---|\n";
@@ -367,9 +373,7 @@ void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
   }
   md << "\n## Counting the tire model's error\n\n"
      << "The filters count each axle's cornering stiffness as known to a relative one-sigma of "
-     << v.labels[0];
-  for (std::size_t c = 1; c < values.size(); ++c) md << " / " << v.labels[c];
-  md << " (`--stiffness-uncertainty`; " << v.labels[v.main]
+     << v.joinedLabels() << " (`--stiffness-uncertainty`; " << v.labels[v.main]
      << " is the tables above): the Magic Formula tires are not the model's linear ones, an "
         "error the innovations do not show (docs/estimator.md). The fixed UKF and the CM-RAUKF "
         "give the EKF's and the CM-RAEKF's figures to three digits and are left out. Mean over "
