@@ -277,6 +277,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   # C++ tests' own and its documented figures hold (numpy from Debian).
   add_test(NAME noise_identifiability
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_noise_identifiability.py)
+  # It uses no build: the sanitize preset leaves it to the release and clang presets.
+  set_tests_properties(noise_identifiability PROPERTIES LABELS build-independent)
   # The two longest of the suite (eval_report 4 s, 65 s under ASan with its four reports two at
   # a time), started first: a fresh clone has no timings for ctest to order by, and at the end
   # of the list the sanitize preset's eval_report ran alone on one core for its last 60 s.
