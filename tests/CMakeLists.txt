@@ -279,9 +279,10 @@ if(NOT CMAKE_CROSSCOMPILING)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_noise_identifiability.py)
   # It uses no build: the sanitize preset leaves it to the release and clang presets.
   set_tests_properties(noise_identifiability PROPERTIES LABELS build-independent)
-  # The two longest of the suite (eval_report 4 s, 65 s under ASan with its four reports two at
-  # a time), started first: a fresh clone has no timings for ctest to order by, and at the end
-  # of the list the sanitize preset's eval_report ran alone on one core for its last 60 s.
+  # The two longest of the suite (eval_report 4 s; under ASan, its four reports two at a time,
+  # 65 s on an idle machine and 196-224 s inside session 24's CI), started first: a fresh clone
+  # has no timings for ctest to order by, and at the end of the list the sanitize preset's
+  # eval_report ran alone on one core for its last 60 s.
   set_tests_properties(eval_report noise_identifiability PROPERTIES COST 100)
 endif()
 add_test(NAME readme_frame_table_matches_dbc
