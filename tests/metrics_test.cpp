@@ -27,6 +27,30 @@ TEST(Metrics, TimeToConverge) {
   EXPECT_TRUE(std::isnan(tools::timeToConverge(t, {0, 0, 0, 0, 5}, {0, 0, 0, 0, 0}, 1.0)));
 }
 
+TEST(Metrics, BinnedMeansOnAHandComputedCase) {
+  tools::BinnedMeans b({0.5, 1.0});  // bins (-inf, 0.5), [0.5, 1), [1, inf)
+  b.add(0.1, 2.0);
+  b.add(0.5, 3.0);  // an edge opens the bin above it
+  b.add(0.9, 5.0);
+  b.add(1.0, 7.0);
+  b.add(4.0, 9.0);
+  ASSERT_EQ(b.bins(), 3u);
+  EXPECT_EQ(b.count(0), 1u);
+  EXPECT_EQ(b.count(1), 2u);
+  EXPECT_EQ(b.count(2), 2u);
+  EXPECT_DOUBLE_EQ(b.mean(0), 2.0);
+  EXPECT_DOUBLE_EQ(b.mean(1), 4.0);
+  EXPECT_DOUBLE_EQ(b.mean(2), 8.0);
+  tools::BinnedMeans pooled({0.5, 1.0});
+  EXPECT_TRUE(std::isnan(pooled.mean(0)));
+  pooled.add(0.2, 4.0);
+  pooled.add(b);  // (2 + 4) / 2 in bin 0; the others as b's
+  EXPECT_DOUBLE_EQ(pooled.mean(0), 3.0);
+  EXPECT_DOUBLE_EQ(pooled.mean(2), 8.0);
+  EXPECT_EQ(pooled.total(), 6u);
+  EXPECT_DOUBLE_EQ(pooled.overallMean(), 30.0 / 6.0);  // (4 + 2 + 3 + 5 + 7 + 9) / 6
+}
+
 TEST(Metrics, SensitivityIndexOfAPowerLawIsItsExponent) {
   // O = c P^k has SI = k exactly.
   EXPECT_NEAR(tools::sensitivityIndex([](double p) { return 3.0 * p * p * p; }, 2.0), 3.0, 1e-3);

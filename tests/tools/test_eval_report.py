@@ -4,7 +4,8 @@ vary a setting (adapting both covariances or one; the adapted Q full or diagonal
 the study's own tables: the column of the default setting, which the study runs, is the
 summary's figure, and the other columns come from other filters (they differ from it); with
 --q-form diagonal that column is the diagonal one; --stiffness-uncertainty reaches the study,
-and the stiffness table's column for it is the study's;
+and the stiffness table's column for it is the study's; the sideslip NEES by the grip used
+grows towards the limit;
 and the noise-exact EKF's table agrees with the study, is consistent, and beats the default
 tunables, and the same EKF told the truth's forces beats both.
 
@@ -70,6 +71,7 @@ class EvalReport(unittest.TestCase):
     def test_every_section_is_there(self):
         for title in ("Matched truth", "Magic Formula truth", "Adapting one covariance",
                       "Adapted Q: full or diagonal", "Counting the tire model's error",
+                      "Sideslip sigma against the grip used",
                       "Against a filter that knows the noise",
                       "Sensitivity", "Robustness"):
             self.assertIn("\n## " + title, self.text)
@@ -164,6 +166,37 @@ class EvalReport(unittest.TestCase):
             table = rows(section(text, "Against a filter that knows the noise"))[1:]
             return [r[:4] for r in table]
         self.assertEqual(reference(text), reference(self.text))
+
+    def grip_used_rows(self, text):
+        """{(technique, S): [beta NEES by bin..., all]} and the bins' shares of the steps (%)."""
+        table = rows(section(text, "Sideslip sigma against the grip used"))
+        shares = [float(h.rsplit("(", 1)[1].split(" %")[0]) for h in table[0][2:-1]]
+        return {(r[0], r[1]): [float(v) for v in r[2:]] for r in table[1:]}, shares
+
+    def test_grip_used_table(self):
+        """The sideslip NEES by the grip used (Magic Formula truth, sine, DLC and slalom, both
+        frictions): one row per technique of the stiffness table and S (0 and 0.1); the bins,
+        the truth's, hold every step; the pooled mean lies among its bins' means; and sd_beta
+        is honest far from the limit and ever less so towards it: every row's NEES grows from
+        bin to bin, from near 1 (below 3) under a fifth of the grip to over 10 times that
+        beyond 0.6. With --stiffness-uncertainty 0.05 the table adds that S, and its S = 0
+        rows, then other filters than the study's, are the default report's."""
+        table, shares = self.grip_used_rows(self.text)
+        self.assertEqual(sorted(table), sorted((t, s) for t in STIFFNESS_TECHNIQUES
+                                               for s in ("0", "0.1")))
+        self.assertAlmostEqual(sum(shares), 100.0, delta=0.3)
+        for key, nees in table.items():
+            bins, pooled = nees[:-1], nees[-1]
+            self.assertTrue(min(bins) <= pooled <= max(bins), key)
+            self.assertTrue(all(a < b for a, b in zip(bins, bins[1:])), key)
+            self.assertLess(bins[0], 3.0, key)
+            self.assertGreater(bins[3], 10.0 * bins[0], key)
+        with_s, with_s_shares = self.grip_used_rows(self.reports["stiffness"])
+        self.assertEqual(with_s_shares, shares)
+        self.assertEqual(sorted(with_s), sorted((t, s) for t in STIFFNESS_TECHNIQUES
+                                                for s in ("0", "0.05", "0.1")))
+        for key in table:
+            self.assertEqual(with_s[key], table[key], key)
 
     def test_noise_exact_table_agrees_with_the_study(self):
         """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE

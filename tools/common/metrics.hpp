@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace vse::tools {
@@ -58,6 +59,54 @@ inline double timeToConverge(const std::vector<double>& t, const std::vector<dou
   if (last_out + 1 >= t.size()) return std::numeric_limits<double>::quiet_NaN();
   return t[last_out + 1];
 }
+
+// Means of a quantity by bins of a key: bin 0 holds keys below edges[0], bin i keys in
+// [edges[i-1], edges[i]), the last keys from edges.back() on. Sums and counts, so that runs can
+// be pooled by adding them (vse-eval's sideslip NEES by the grip used).
+class BinnedMeans {
+ public:
+  explicit BinnedMeans(std::vector<double> edges)
+      : edges_(std::move(edges)), sum_(edges_.size() + 1, 0.0), count_(edges_.size() + 1, 0) {}
+
+  void add(double key, double value) {
+    const auto bin = static_cast<std::size_t>(std::upper_bound(edges_.begin(), edges_.end(), key) -
+                                              edges_.begin());
+    sum_[bin] += value;
+    ++count_[bin];
+  }
+  void add(const BinnedMeans& other) {  // other has the same edges
+    for (std::size_t i = 0; i < sum_.size() && i < other.sum_.size(); ++i) {
+      sum_[i] += other.sum_[i];
+      count_[i] += other.count_[i];
+    }
+  }
+
+  std::size_t bins() const { return sum_.size(); }
+  std::size_t count(std::size_t bin) const { return count_[bin]; }
+  std::size_t total() const {
+    std::size_t n = 0;
+    for (std::size_t c : count_) n += c;
+    return n;
+  }
+  // NaN for an empty bin.
+  double mean(std::size_t bin) const {
+    return count_[bin] == 0 ? std::numeric_limits<double>::quiet_NaN()
+                            : sum_[bin] / static_cast<double>(count_[bin]);
+  }
+  // Over every bin; NaN when empty.
+  double overallMean() const {
+    double s = 0.0;
+    for (double v : sum_) s += v;
+    return total() == 0 ? std::numeric_limits<double>::quiet_NaN()
+                        : s / static_cast<double>(total());
+  }
+  const std::vector<double>& edges() const { return edges_; }
+
+ private:
+  std::vector<double> edges_;
+  std::vector<double> sum_;
+  std::vector<std::size_t> count_;
+};
 
 // Sensitivity index SI = (P / O) dO/dP (eq 70) by central difference with a relative step.
 inline double sensitivityIndex(const std::function<double(double)>& output, double parameter,

@@ -77,16 +77,22 @@ estimator::FilterConfig studyConfig(const model::VehicleParams& estimator_car) {
 // the MLP window (50 innovations) has filled.
 constexpr double kSettledFrom = 2.0;  // s
 
+// The grip used: the truth's horizontal acceleration over the road's mu g (the friction circle
+// limits each axle's combined force, truth_model.hpp). Bins of the sideslip NEES table.
+const std::vector<double> kGripUsedEdges = {0.2, 0.4, 0.6, 0.8};
+
 struct RunMetrics {
   double beta_rmse, r_rmse, beta_max, nees, beta_nees, nis, t_converge;
-  double beta_rmse_settled, r_rmse_settled;  // from kSettledFrom on
-  std::vector<double> beta, r;               // time series (kept for the plots of seed 1)
+  double beta_rmse_settled, r_rmse_settled;              // from kSettledFrom on
+  tools::BinnedMeans beta_nees_by_grip{kGripUsedEdges};  // from kSettledFrom on
+  std::vector<double> beta, r;  // time series (kept for the plots of seed 1)
 };
 
 struct Scenario {
   tools::SensorLog log;
   tools::TruthStates truth;
   std::vector<double> t, beta_true, r_true, delta, ax;
+  std::vector<double> grip_used;  // sqrt(ax^2 + ay^2) / (mu g) of the truth
 };
 
 Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode,
@@ -108,6 +114,7 @@ Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode
     s.r_true.push_back(x.r_true);
     s.delta.push_back(x.delta);
     s.ax.push_back(x.ax);
+    s.grip_used.push_back(std::hypot(x.ax_true, x.ay_true) / (mu * model::kGravity));
   }
   return s;
 }
@@ -123,6 +130,7 @@ RunMetrics evaluate(const Scenario& s, Technique t, const estimator::FilterConfi
     nees.push_back(e.nees);
     const double z = (e.beta - s.beta_true[i]) / e.sd_beta;  // 0 at standstill
     beta_nees.push_back(z * z);
+    if (s.t[i] >= kSettledFrom) m.beta_nees_by_grip.add(s.grip_used[i], z * z);
     if (e.fused == 0b111) nis.push_back(e.nis);
   }
   m.beta_rmse = tools::rmse(m.beta, s.beta_true);
@@ -382,6 +390,90 @@ void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
   writeVariantRows(md, res, seeds, car, v);
 }
 
+// The sideslip's NEES by the grip the car uses, pooled over the manoeuvres the linear-tire
+// model can follow, both frictions and the seeds: how far a consumer can trust sd_beta. The
+// stiffness uncertainty at 0 and 0.1 (the RAV4 profile's), and the study's own if it is another;
+// the techniques of the stiffness table.
+void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
+                        const model::VehicleParams& car, const estimator::FilterConfig& study) {
+  std::vector<double> values = {0.0, 0.1};
+  if (std::find(values.begin(), values.end(), study.stiffness_uncertainty) == values.end()) {
+    values.push_back(study.stiffness_uncertainty);
+    std::sort(values.begin(), values.end());
+  }
+  const int followable[] = {0, 1, 4};  // sine, dlc, slalom
+  std::vector<Scenario> scenarios;     // [maneuver][friction][seed], flattened
+  for (int m : followable) {
+    for (double mu : kFrictions) {
+      for (int k = 0; k < seeds; ++k) {
+        scenarios.push_back(simulateScenario(kManeuvers[m], mu, tools::TruthMode::kMagicFormula,
+                                             static_cast<std::uint64_t>(k + 1), car));
+      }
+    }
+  }
+  struct Row {
+    std::string technique;
+    double stiffness;
+    tools::BinnedMeans nees{kGripUsedEdges};
+  };
+  std::vector<Row> rows;
+  for (int t = 0; t < 6; ++t) {
+    if (kTechniques[t].filter != FilterKind::kEkf && kTechniques[t].adapt != AdaptKind::kMlp)
+      continue;
+    for (double value : values) {
+      Row row{std::string(kTechniques[t].name()), value};
+      estimator::FilterConfig c = study;
+      c.stiffness_uncertainty = value;
+      std::size_t i = 0;
+      for (int m : followable) {
+        for (int f = 0; f < 2; ++f) {
+          for (int k = 0; k < seeds; ++k, ++i) {
+            row.nees.add(value == study.stiffness_uncertainty
+                             ? res[1][m][f][t][static_cast<std::size_t>(k)].beta_nees_by_grip
+                             : evaluate(scenarios[i], kTechniques[t], c).beta_nees_by_grip);
+          }
+        }
+      }
+      rows.push_back(std::move(row));
+    }
+  }
+  const tools::BinnedMeans& steps = rows.front().nees;  // the truth's bins: the same in every row
+  md << "\n## Sideslip sigma against the grip used\n\n"
+     << "The mean of (β error / sd_β)^2, 1 for an honest sd_β, by the grip the car uses: u = "
+        "sqrt(ax^2 + ay^2) / (μ g) of the truth. Magic Formula truth; the sine, DLC and slalom "
+        "(the manoeuvres a linear-tire model can follow) at μ 0.8 and 0.4 and the "
+     << seeds << " seeds pooled, every step from " << kSettledFrom
+     << " s on; a column head gives the share of those steps in its bin. S is the stiffness "
+        "uncertainty the filters count (`--stiffness-uncertainty`; "
+     << study.stiffness_uncertainty
+     << " is the tables above, 0.1 the RAV4 profile's); the techniques of the table above.\n\n"
+     << "| technique | S |";
+  for (std::size_t b = 0; b < steps.bins(); ++b) {
+    const auto& e = steps.edges();
+    const std::string range = b == 0 ? "u < " + fixed(e[0], 1)
+                              : b == steps.bins() - 1
+                                  ? "u ≥ " + fixed(e.back(), 1)
+                                  : fixed(e[b - 1], 1) + " ≤ u < " + fixed(e[b], 1);
+    md << " " << range << " ("
+       << fixed(100.0 * static_cast<double>(steps.count(b)) / static_cast<double>(steps.total()), 1)
+       << " %) |";
+  }
+  md << " all |\n|---|---|";
+  for (std::size_t b = 0; b <= steps.bins(); ++b) md << "---|";
+  md << "\n";
+  for (const Row& row : rows) {
+    md << "| " << row.technique << " | " << row.stiffness;
+    for (std::size_t b = 0; b < row.nees.bins(); ++b) {
+      char cell[32];
+      std::snprintf(cell, sizeof cell, " %.3g", row.nees.mean(b));
+      md << " |" << cell;
+    }
+    char cell[32];
+    std::snprintf(cell, sizeof cell, " %.3g", row.nees.overallMean());
+    md << " |" << cell << " |\n";
+  }
+}
+
 // The matched truth's noise is known exactly: the truth adds none of its own, so the only process
 // noise is the input sensors' (which the input-noise term carries), and the sensors' sigmas are
 // the simulator's. A fixed EKF given exactly that (Q of Vx, Vy and r zero, R the simulated
@@ -639,6 +731,7 @@ int main(int argc, char** argv) {
   writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
   writeQFormTable(md, res, seeds, car, config);
   writeStiffnessTable(md, res, seeds, car, config);
+  writeGripUsedTable(md, res, seeds, car, config);
   writeNoiseExactTable(md, res, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is
