@@ -22,11 +22,15 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tools", "dbc"))
 import candump_decode  # noqa: E402
+import dbccodec  # noqa: E402
 
 BUILD = sys.argv.pop(1) if len(sys.argv) > 1 else os.path.join(ROOT, "build", "release")
 BOARDS = os.path.join(BUILD, "firmware", "app", "boards", "mps2")
 FIRMWARE = os.path.join(BUILD, "firmware", "vse-firmware")
-ESTIMATE_IDS = (0x200, 0x201, 0x202, 0x212)  # VSE_VELOCITY, _YAW_FORCE, _SIGMA, _OFFSETS
+# The frames EstimateFrameDigest mixes, by their names in vse's DBC.
+_BY_NAME, _ = dbccodec.load(os.path.join(ROOT, "firmware", "protocol", "vse.dbc"))
+ESTIMATE_IDS = tuple(_BY_NAME[name].id
+                     for name in ("VSE_VELOCITY", "VSE_YAW_FORCE", "VSE_SIGMA", "VSE_OFFSETS"))
 
 
 def digest(candump):
