@@ -357,20 +357,28 @@ void writeQFormTable(std::ostream& md, const Results& res, int seeds,
   writeVariantRows(md, res, seeds, car, v);
 }
 
-// The cornering stiffnesses counted as uncertain (FilterConfig::stiffness_uncertainty) or not:
-// the tire model's error, which the innovations do not show (docs/estimator.md). 0, 0.05 and 0.1,
-// and the study's own value if it is another. The fixed UKF and the CM-RAUKF are left out: they
-// give the EKF's and the CM-RAEKF's figures to three digits.
-void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
-                         const model::VehicleParams& car, const estimator::FilterConfig& study) {
-  std::vector<double> values = {0.0, 0.05, 0.1};
-  if (std::find(values.begin(), values.end(), study.stiffness_uncertainty) == values.end()) {
-    values.push_back(study.stiffness_uncertainty);
+// The stiffness uncertainties a table compares, with the study's own added if it is another.
+std::vector<double> withStudyValue(std::vector<double> values, double study) {
+  if (std::find(values.begin(), values.end(), study) == values.end()) {
+    values.push_back(study);
     std::sort(values.begin(), values.end());
   }
-  Variants v{{}, {}, 0, {kFrictions[0], kFrictions[1]}, [](Technique t) {
-               return t.filter == FilterKind::kEkf || t.adapt == estimator::AdaptKind::kMlp;
-             }};
+  return values;
+}
+
+// The techniques of the stiffness tables: the fixed UKF and the CM-RAUKF give the EKF's and the
+// CM-RAEKF's figures to three digits and are left out.
+bool inStiffnessTables(Technique t) {
+  return t.filter == FilterKind::kEkf || t.adapt == AdaptKind::kMlp;
+}
+
+// The cornering stiffnesses counted as uncertain (FilterConfig::stiffness_uncertainty) or not:
+// the tire model's error, which the innovations do not show (docs/estimator.md). 0, 0.05 and 0.1,
+// and the study's own value if it is another.
+void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
+                         const model::VehicleParams& car, const estimator::FilterConfig& study) {
+  const std::vector<double> values = withStudyValue({0.0, 0.05, 0.1}, study.stiffness_uncertainty);
+  Variants v{{}, {}, 0, {kFrictions[0], kFrictions[1]}, inStiffnessTables};
   for (std::size_t c = 0; c < values.size(); ++c) {
     std::ostringstream label;
     label << values[c];
@@ -392,15 +400,10 @@ void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
 
 // The sideslip's NEES by the grip the car uses, pooled over the manoeuvres the linear-tire
 // model can follow, both frictions and the seeds: how far a consumer can trust sd_beta. The
-// stiffness uncertainty at 0 and 0.1 (the RAV4 profile's), and the study's own if it is another;
-// the techniques of the stiffness table.
+// stiffness uncertainty at 0 and 0.1 (the RAV4 profile's), and the study's own if it is another.
 void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
                         const model::VehicleParams& car, const estimator::FilterConfig& study) {
-  std::vector<double> values = {0.0, 0.1};
-  if (std::find(values.begin(), values.end(), study.stiffness_uncertainty) == values.end()) {
-    values.push_back(study.stiffness_uncertainty);
-    std::sort(values.begin(), values.end());
-  }
+  const std::vector<double> values = withStudyValue({0.0, 0.1}, study.stiffness_uncertainty);
   const int followable[] = {0, 1, 4};  // sine, dlc, slalom
   std::vector<Scenario> scenarios;     // [maneuver][friction][seed], flattened
   for (int m : followable) {
@@ -418,8 +421,7 @@ void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
   };
   std::vector<Row> rows;
   for (int t = 0; t < 6; ++t) {
-    if (kTechniques[t].filter != FilterKind::kEkf && kTechniques[t].adapt != AdaptKind::kMlp)
-      continue;
+    if (!inStiffnessTables(kTechniques[t])) continue;
     for (double value : values) {
       Row row{std::string(kTechniques[t].name()), value};
       estimator::FilterConfig c = study;
