@@ -465,14 +465,13 @@ void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
   md << "\n";
   for (const Row& row : rows) {
     md << "| " << row.technique << " | " << row.stiffness;
-    for (std::size_t b = 0; b < row.nees.bins(); ++b) {
+    for (std::size_t b = 0; b <= row.nees.bins(); ++b) {  // the bins, then all of them
       char cell[32];
-      std::snprintf(cell, sizeof cell, " %.3g", row.nees.mean(b));
+      std::snprintf(cell, sizeof cell, " %.3g",
+                    b < row.nees.bins() ? row.nees.mean(b) : row.nees.overallMean());
       md << " |" << cell;
     }
-    char cell[32];
-    std::snprintf(cell, sizeof cell, " %.3g", row.nees.overallMean());
-    md << " |" << cell << " |\n";
+    md << " |\n";
   }
 }
 
