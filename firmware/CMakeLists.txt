@@ -1,6 +1,9 @@
 # The estimator core: heap-free, exception-free, I/O-free templates. The study's twelve
 # instances (six techniques, float and double) are compiled once here, with -fno-exceptions
-# -fno-rtti as an ECU builds them; techniques.hpp declares them extern. A bare-metal image
+# -fno-rtti as an ECU builds them; techniques.hpp declares them extern. Each is a translation
+# unit of its own (src/instance.cpp.in), as in a bare-metal image: compiled together, the twelve
+# exhausted GCC's inlining budget for the unit and cost the UKFs' steps 330-410 instructions
+# (docs/benchmarks.md). A bare-metal image
 # compiles its one technique itself, at its own optimisation level
 # (VSE_ESTIMATOR_IMPLICIT_INSTANCES), so there the core is headers only: compiling the twelve
 # there would build what no image links.
@@ -9,7 +12,20 @@ if(VSE_BARE_METAL)
   target_include_directories(vse_estimator INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(vse_estimator INTERFACE vse_model)
 else()
-  add_library(vse_estimator STATIC src/instances.cpp)
+  set(instance_sources)
+  foreach(filter Ekf Ukf)
+    foreach(adapt FixedNoise CovarianceMatching MaximumLikelihood)
+      foreach(scalar double float)
+        set(VSE_FILTER ${filter})
+        set(VSE_ADAPT ${adapt})
+        set(VSE_SCALAR ${scalar})
+        set(source ${CMAKE_CURRENT_BINARY_DIR}/instances/${filter}_${adapt}_${scalar}.cpp)
+        configure_file(src/instance.cpp.in ${source} @ONLY)
+        list(APPEND instance_sources ${source})
+      endforeach()
+    endforeach()
+  endforeach()
+  add_library(vse_estimator STATIC ${instance_sources})
   target_include_directories(vse_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(vse_estimator PUBLIC vse_model PRIVATE vse_warnings)
   target_compile_options(vse_estimator PRIVATE -fno-exceptions -fno-rtti)

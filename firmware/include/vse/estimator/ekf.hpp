@@ -40,7 +40,7 @@ class Ekf : public FilterCore<T, ModelT, AdaptT> {
 };
 
 // Defined outside the class so that techniques.hpp can declare the study's instances extern:
-// consumers then link vse_estimator_instances instead of compiling each filter again.
+// consumers then link vse_estimator instead of compiling each filter again.
 template <typename T, template <typename> class ModelT, template <typename, int, int> class AdaptT>
 auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
   const auto ctx = this->beginStep(u);

@@ -26,7 +26,7 @@ using CmRaukf = Ukf<T, model::SingleTrackModel, CovarianceMatching>;  // techniq
 template <typename T>
 using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // technique IV
 
-// The twelve filters' steps are compiled once, in vse_estimator (src/instances.cpp, with
+// The twelve filters' steps are compiled once, in vse_estimator (src/instance.cpp.in, with
 // -fno-exceptions -fno-rtti as an ECU builds them), rather than in every file that steps a
 // filter. Only step() is instantiated there: it is what is costly to compile, and the other
 // members are small inline functions better left to each caller. A translation unit that wants its
@@ -39,7 +39,7 @@ using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // techniq
       const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Measurement&);
 #define VSE_ESTIMATOR_EXTERN_STEP(FilterT, ScalarT, AdaptT) \
   extern VSE_ESTIMATOR_STEP(FilterT, ScalarT, AdaptT)
-// The twelve, for both the declarations here and the definitions in src/instances.cpp.
+// The twelve, declared here; firmware/CMakeLists.txt defines each in its own file.
 #define VSE_ESTIMATOR_FOR_EACH_INSTANCE(X) \
   X(Ekf, float, FixedNoise)                \
   X(Ekf, float, CovarianceMatching)        \

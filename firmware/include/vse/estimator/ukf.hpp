@@ -152,7 +152,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
 };
 
 // Defined outside the class so that techniques.hpp can declare the study's instances extern:
-// consumers then link vse_estimator_instances instead of compiling each filter again.
+// consumers then link vse_estimator instead of compiling each filter again.
 template <typename T, template <typename> class ModelT, template <typename, int, int> class AdaptT>
 auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
   const auto ctx = this->beginStep(u);
