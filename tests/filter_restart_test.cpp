@@ -70,4 +70,57 @@ TYPED_TEST(FilterRestart, RestartFromAndRaisedFloorsAreConfiguringThoseValues) {
   EXPECT_EQ(static_cast<double>(f.state()(0)), static_cast<double>(T(kSpeed)));
 }
 
+// Every way to restart a running filter forgets what its last step left: the UKF draws its first
+// sigma points from the factor of P that the previous step's health check computed, which a
+// restart must not reuse.
+TYPED_TEST(FilterRestart, EveryRestartStartsAfreshFromTheNewCovariance) {
+  using F = TypeParam;
+  using T = typename F::Scalar;
+  const FilterConfig c = vse::test::defaultConfigAdapting(true);
+  constexpr double kSpeed = 23.4;  // m/s
+  const std::array<double, 3> floors = {1e-9, 3e-4, 2e-3};
+  const auto input = [](int k) {
+    return typename F::Input(T(0.0015 + 0.01 * std::sin(0.03 * k)), T(0.3));
+  };
+  const auto measurement = [](int k) {
+    const double r = 0.02 + 0.15 * std::sin(0.03 * k);  // rad/s
+    typename F::Measurement y;
+    y.value << T(kSpeed + 0.01 * k), T(r), T(kSpeed * r);
+    y.present = 0b111;
+    return y;
+  };
+  enum class Restart { kReset, kConfigure, kRestartFrom, kRaiseFloors };
+  for (const Restart how :
+       {Restart::kReset, Restart::kConfigure, Restart::kRestartFrom, Restart::kRaiseFloors}) {
+    const auto restart = [&](F& g) {
+      switch (how) {
+        case Restart::kReset:
+          g.reset();
+          break;
+        case Restart::kConfigure:
+          g.configure(c);
+          break;
+        case Restart::kRestartFrom:
+          g.restartFrom(0, kSpeed);
+          break;
+        case Restart::kRaiseFloors:
+          g.raiseMeasurementFloors(floors);
+          break;
+      }
+    };
+    F fresh(c);
+    restart(fresh);
+    F running(c);
+    for (int k = 0; k < 200; ++k) running.step(input(k), measurement(k));
+    restart(running);
+    ASSERT_TRUE(sameBits(fresh, running)) << "restart " << static_cast<int>(how);
+    for (int k = 0; k < 5; ++k) {
+      fresh.step(input(k), measurement(k));
+      running.step(input(k), measurement(k));
+      ASSERT_TRUE(sameBits(fresh, running))
+          << "restart " << static_cast<int>(how) << ", step " << k;
+    }
+  }
+}
+
 }  // namespace

@@ -81,7 +81,8 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
       }
     }
   }
-  this->finishStep(y);
+  StateMatrix L;  // the posterior's factor: the EKF does not need it
+  this->finishStep(y, L);
   return this->status_;
 }
 

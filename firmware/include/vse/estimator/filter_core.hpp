@@ -226,6 +226,7 @@ class FilterCore {
     last_input_.setZero();
     input_held_ = false;
     mode_ = model::LateralMode::kDynamic;
+    posterior_factored_ = false;
     status_.consecutive_rejections = 0;
     for (std::uint16_t& r : row_rejections_) r = 0;
   }
@@ -397,13 +398,13 @@ class FilterCore {
   // relative diagonal jitter (kCovarianceRepaired); a non-finite or unrepairable one resets the
   // filter. A successful factorisation also proves P finite (every entry of its lower triangle
   // enters a pivot, and a non-finite pivot fails), so P's own finiteness test runs only when
-  // the factorisation fails.
-  void finishStep(const Measurement& y) {
+  // the factorisation fails. The factor is left in L (lower triangle) for a filter that draws
+  // sigma points from P next step; posterior_factored_ says whether it is still P's.
+  void finishStep(const Measurement& y, StateMatrix& L) {
     if (clampDiagonal<T, N>(P_, nullptr, p_ceiling_)) status_.faults |= kCovarianceClamped;
-    StateMatrix L;
-    const bool healthy =
-        stateFinite() && (choleskyLower(P_, L) || (allFinite() && repairCovariance()));
-    if (!healthy) resetAfterFault(y);
+    const bool finite = stateFinite();
+    posterior_factored_ = finite && choleskyLower(P_, L);
+    if (!posterior_factored_ && !(finite && allFinite() && repairCovariance())) resetAfterFault(y);
     if (status_.fused == 0) status_.faults |= kPredictOnly;
     ++status_.steps_since_reset;
   }
@@ -477,6 +478,9 @@ class FilterCore {
   Context contexts_[2] = {};  // this step's and the previous step's (beginStep)
   std::uint8_t current_context_ = 0;
   bool input_held_ = false;  // contexts_ holds a previous step's input
+  // finishStep left the Cholesky factor of P in its L, and P has not changed since: only
+  // restart() writes P outside a step.
+  bool posterior_factored_ = false;
   model::LateralMode mode_ = model::LateralMode::kDynamic;
   Status status_{};
 

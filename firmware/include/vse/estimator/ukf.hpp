@@ -149,6 +149,7 @@ class Ukf : public FilterCore<T, ModelT, AdaptT> {
   }
 
   T wm0_ = T(0), wc0_ = T(2), wi_ = T(0.1), gamma_ = T(2.2360679774997896964);
+  StateMatrix posterior_factor_ = StateMatrix::Zero();  // finishStep's, see posterior_factored_
 };
 
 // Defined outside the class so that techniques.hpp can declare the study's instances extern:
@@ -157,9 +158,10 @@ template <typename T, template <typename> class ModelT, template <typename, int,
 auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const Status& {
   const auto ctx = this->beginStep(u);
 
-  // Sigma points of the posterior, propagated through f (eq 38).
-  StateMatrix L;
-  if (!factorCovariance(L, y)) return this->status_;
+  // Sigma points of the posterior, propagated through f (eq 38), from the factor the previous
+  // step's health check left (the same bits as factoring P again), unless P has changed since.
+  StateMatrix& L = posterior_factor_;
+  if (!this->posterior_factored_ && !factorCovariance(L, y)) return this->status_;
   StateVector chi[kSigmaPoints];
   StateVector plus, minus;
   const StateVector prior = this->x_;
@@ -223,7 +225,7 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
       adaptAfterUpdate(g, K, L);
     }
   }
-  this->finishStep(y);
+  this->finishStep(y, L);
   return this->status_;
 }
 
