@@ -1,9 +1,10 @@
 # The estimator core: heap-free, exception-free, I/O-free templates. The study's twelve
 # instances (six techniques, float and double) are compiled once here, with -fno-exceptions
 # -fno-rtti as an ECU builds them; techniques.hpp declares them extern. Each is a translation
-# unit of its own (src/instance.cpp.in), as in a bare-metal image: compiled together, the twelve
-# exhausted GCC's inlining budget for the unit and cost the UKFs' steps 330-410 instructions
-# (docs/benchmarks.md). A bare-metal image
+# unit of its own (src/instance.cpp.in), as in a bare-metal image. Compiled together, the EKF
+# and the UKF of one scalar and adaptation shared FilterCore's members (the gate, the post-step
+# check), which GCC then kept out of line for their two callers; alone, each is called once and
+# inlined, 23-410 instructions a step cheaper (docs/benchmarks.md). A bare-metal image
 # compiles its one technique itself, at its own optimisation level
 # (VSE_ESTIMATOR_IMPLICIT_INSTANCES), so there the core is headers only: compiling the twelve
 # there would build what no image links.
