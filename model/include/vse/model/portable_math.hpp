@@ -109,7 +109,7 @@ T atan2(T y, T x) {
   if (std::isinf(ax) && std::isinf(ay)) {
     a = T(std::numbers::pi / 4.0);
   } else if (ay > ax) {
-    a = kHalfPi - (std::isinf(ay) ? T(0) : detail::atanUnit(ax / ay));
+    a = kHalfPi - detail::atanUnit(ax / ay);  // ax / ay is +0 when only ay is infinite
   } else if (ay == T(0)) {
     a = T(0);  // atan2(+-0, x): +-0 for x >= +0, +-pi for x <= -0, as std::atan2
   } else {
