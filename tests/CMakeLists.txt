@@ -113,7 +113,13 @@ option_matters(cli_q0_reaches_the_filter $<TARGET_FILE:vse-estimate> "--adapt no
 option_matters(cli_r0_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
   --r0 0.0025,1e-05,0.01 0.01,4e-05,0.04 "R0 @VALUE@, stiffness")
 option_matters(cli_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
-  --stiffness-uncertainty 0 0.05 "stiffness sd @VALUE@)")
+  --stiffness-uncertainty 0 0.05 "stiffness sd @VALUE@,")
+option_matters(cli_lowest_friction_reaches_the_filter $<TARGET_FILE:vse-estimate> "--input ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv" csv
+  --lowest-friction 0 0.4 "lowest friction @VALUE@)")
+foreach(bad IN ITEMS -0.1 2.5 nan x 0.4,0.8)
+  add_test(NAME cli_bad_lowest_friction_${bad} COMMAND ${estimate} --lowest-friction ${bad} ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)
+  set_tests_properties(cli_bad_lowest_friction_${bad} PROPERTIES WILL_FAIL TRUE)
+endforeach()
 add_test(NAME cli_missing_file COMMAND ${estimate} /nonexistent/log.csv)
 set_tests_properties(cli_missing_file PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_malformed_line_names_the_line
@@ -211,10 +217,13 @@ foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
 endforeach()
 firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
 firmware_rejects(bad_stiffness_uncertainty "--stiffness-uncertainty 2" "--stiffness-uncertainty must be")
+firmware_rejects(bad_lowest_friction "--lowest-friction 3" "--lowest-friction must be")
 firmware_rejects(bad_r0 "--r0 0.0025,0,0.01" "--r0 must be")
 firmware_rejects(bad_q0 "--q0 1,1,1,1,-1" "--q0 must be")
 option_matters(firmware_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
   --stiffness-uncertainty 0 0.05 "stiffness_uncertainty=@VALUE@")
+option_matters(firmware_lowest_friction_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
+  --lowest-friction 0 0.4 "lowest_friction=@VALUE@")
 option_matters(firmware_q0_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu --technique EKF" candump
   --q0 0.0001,1e-05,1e-05,25000,25000 0.0004,4e-05,4e-05,100000,100000 "q0=@VALUE@ r0")
 option_matters(firmware_r0_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump

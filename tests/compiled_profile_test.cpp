@@ -94,6 +94,7 @@ TEST(CompiledProfile, TheRav4HeaderHoldsTheLoadedProfilesTables) {
   EXPECT_EQ(t.q0, p.tunables.q0);
   EXPECT_EQ(t.r0, p.tunables.r0);
   EXPECT_EQ(t.stiffness_uncertainty, p.tunables.stiffness_uncertainty);
+  EXPECT_EQ(t.lowest_friction, p.tunables.lowest_friction);
 }
 
 // Every frame the loop sends over the RAV4 log, run as vse-firmware --step-on imu runs it.

@@ -253,6 +253,7 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_EQ(c.q0, defaults.q0);
   EXPECT_EQ(c.r0, defaults.r0);
   EXPECT_EQ(c.stiffness_uncertainty, 0.1) << "the RAV4's stiffnesses are scaled, not measured";
+  EXPECT_EQ(c.lowest_friction, defaults.lowest_friction);
 
   std::string text = readFile(kRav4Profile);
   const std::string section = "[filter]\nstiffness_uncertainty = 0.1\n";
@@ -261,7 +262,7 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   text.replace(at, section.size(),
                "[filter]\nadapt_noise = both\ninput_noise = 0.0002,0.05\nq_form = diagonal\n"
                "q0 = 0.0004,4e-05,4e-05,1e5,1e5\nr0 = 0.01,4e-05,0.04\n"
-               "stiffness_uncertainty = 0.05\n");
+               "stiffness_uncertainty = 0.05\nlowest_friction = 0.3\n");
   ASSERT_TRUE(vse::profile::parseProfile(text, kRav4Profile, p, error)) << error;
   c = defaults;
   p.tunables.applyTo(c);
@@ -272,6 +273,7 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_EQ(c.q0, (std::array<double, 5>{4e-4, 4e-5, 4e-5, 1e5, 1e5}));
   EXPECT_EQ(c.r0, (std::array<double, 3>{0.01, 4e-5, 0.04}));
   EXPECT_EQ(c.stiffness_uncertainty, 0.05);
+  EXPECT_EQ(c.lowest_friction, 0.3);
   EXPECT_EQ(c.vehicle.mass, defaults.vehicle.mass) << "[filter] sets the tunables only";
 }
 
@@ -356,12 +358,15 @@ INSTANTIATE_TEST_SUITE_P(
         ProfileMistake{"unknown section", "[offsets]", "[offset]", "unknown section [offset]"},
         ProfileMistake{"unknown filter key", "stiffness_uncertainty = 0.1", "adapt = q",
                        "unknown key 'adapt' in [filter] (adapt_noise, input_noise, q_form, q0, r0, "
-                       "stiffness_uncertainty)"},
+                       "stiffness_uncertainty, lowest_friction)"},
         ProfileMistake{"bad r0", "stiffness_uncertainty = 0.1", "r0 = 0.0025,0,0.01",
                        "[filter]: r0 '0.0025,0,0.01': expected VX,R,AY, three variances > 0"},
         ProfileMistake{"bad filter value", "stiffness_uncertainty = 0.1",
                        "stiffness_uncertainty = 5%",
                        "[filter]: stiffness_uncertainty '5%': expected a fraction from 0 to 1"},
+        ProfileMistake{
+            "bad lowest friction", "stiffness_uncertainty = 0.1", "lowest_friction = -0.4",
+            "[filter]: lowest_friction '-0.4': expected a road friction from 0 (off) to 2"},
         ProfileMistake{"bad input noise", "stiffness_uncertainty = 0.1", "input_noise = 0.1",
                        "input_noise '0.1': expected SD_DELTA,SD_AX, two numbers >= 0"},
         ProfileMistake{"bad rate limit", "unit = deg\nsign = +1",

@@ -60,6 +60,9 @@ Options:
   --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses, counted as
                        process noise (default: 0, left out; 0.05 makes the MLP-RAEKF's sigma
                        honest with real tires, docs/estimator.md)
+  --lowest-friction MU  the lowest road friction allowed for: the linear tire's error at the
+                       grip each axle uses against MU g joins the stiffness uncertainty
+                       (default: 0, left out; docs/estimator.md)
   --profile FILE       vehicle profile: the car's DBC, which signals feed the estimator, the
                        vehicle's parameters and its tunables ([filter], which the options
                        above override); docs/vehicle-profile.md (default: vse's own protocol
@@ -250,14 +253,14 @@ void runLoop(Bus& bus, Clock& clock, const Options& o, const vse::app::LoopConfi
     const std::string_view technique = o.technique.name();
     std::fprintf(stderr,
                  "technique=%.*s adapt_noise=%s q_form=%s input_noise=%s "
-                 "stiffness_uncertainty=%g q0=%s r0=%s\n",
+                 "stiffness_uncertainty=%g lowest_friction=%g q0=%s r0=%s\n",
                  static_cast<int>(technique.size()), technique.data(),
                  o.technique.adapt == vse::estimator::AdaptKind::kNone
                      ? "none"
                      : vse::estimator::adaptedNoise(filter_config),
                  vse::estimator::adaptedQForm(o.technique, filter_config),
                  vse::estimator::formatNumberList(filter_config.input_noise).c_str(),
-                 filter_config.stiffness_uncertainty,
+                 filter_config.stiffness_uncertainty, filter_config.lowest_friction,
                  vse::estimator::formatNumberList(filter_config.q0).c_str(),
                  vse::estimator::formatNumberList(loop.filter().initialMeasurementNoise()).c_str());
   });

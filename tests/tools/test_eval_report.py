@@ -43,6 +43,7 @@ OPTIONS = {
     "q-form": ("--q-form", "diagonal"),
     "stiffness": ("--stiffness-uncertainty", "0.05"),
     "r0-q0": ("--r0", "0.25,0.001,1", "--q0", "0.0001,1e-05,1e-05,25000,25000"),
+    "lowest-friction": ("--lowest-friction", "0.3"),
 }
 
 
@@ -168,35 +169,73 @@ class EvalReport(unittest.TestCase):
         self.assertEqual(reference(text), reference(self.text))
 
     def grip_used_rows(self, text):
-        """{(technique, S): [beta NEES by bin..., all]} and the bins' shares of the steps (%)."""
+        """{(technique, S, lowest mu): [beta NEES by bin..., all]} and the bins' shares of the
+        steps (%)."""
         table = rows(section(text, "Sideslip sigma against the grip used"))
-        shares = [float(h.rsplit("(", 1)[1].split(" %")[0]) for h in table[0][2:-1]]
-        return {(r[0], r[1]): [float(v) for v in r[2:]] for r in table[1:]}, shares
+        shares = [float(h.rsplit("(", 1)[1].split(" %")[0]) for h in table[0][3:-1]]
+        grip = [r for r in table[1:] if len(r) == len(table[0])]
+        return {(r[0], r[1], r[2]): [float(v) for v in r[3:]] for r in grip}, shares
 
     def test_grip_used_table(self):
         """The sideslip NEES by the grip used (Magic Formula truth, sine, DLC and slalom, both
-        frictions): one row per technique of the stiffness table and S (0 and 0.1); the bins,
-        the truth's, hold every step; the pooled mean lies among its bins' means; and sd_beta
-        is honest far from the limit and ever less so towards it: every row's NEES grows from
-        bin to bin, from near 1 (below 3) under a fifth of the grip to over 10 times that
-        beyond 0.6. With --stiffness-uncertainty 0.05 the table adds that S, and its S = 0
-        rows, then other filters than the study's, are the default report's."""
+        frictions): one row per technique of the stiffness table, S (0 and 0.1) and lowest mu (0
+        and 0.4); the bins, the truth's, hold every step; the pooled mean lies among its bins'
+        means. Without a lowest mu, sd_beta is honest far from the limit and ever less so
+        towards it: every row's NEES grows from bin to bin, from near 1 (below 3) under a fifth
+        of the grip to over 10 times that beyond 0.6. Allowing for the wet road, it is honest or
+        on the safe side in every bin (below 2.5) and over all (below 1). With
+        --stiffness-uncertainty 0.05 the table adds that S, and its other rows, then other
+        filters than the study's, are the default report's."""
         table, shares = self.grip_used_rows(self.text)
-        self.assertEqual(sorted(table), sorted((t, s) for t in STIFFNESS_TECHNIQUES
-                                               for s in ("0", "0.1")))
+        self.assertEqual(sorted(table), sorted((t, s, mu) for t in STIFFNESS_TECHNIQUES
+                                               for s in ("0", "0.1") for mu in ("0", "0.4")))
         self.assertAlmostEqual(sum(shares), 100.0, delta=0.3)
         for key, nees in table.items():
             bins, pooled = nees[:-1], nees[-1]
             self.assertTrue(min(bins) <= pooled <= max(bins), key)
-            self.assertTrue(all(a < b for a, b in zip(bins, bins[1:])), key)
-            self.assertLess(bins[0], 3.0, key)
-            self.assertGreater(bins[3], 10.0 * bins[0], key)
+            if key[2] == "0":
+                self.assertTrue(all(a < b for a, b in zip(bins, bins[1:])), key)
+                self.assertLess(bins[0], 3.0, key)
+                self.assertGreater(bins[3], 10.0 * bins[0], key)
+            else:
+                self.assertLess(max(bins), 2.5, key)
+                self.assertLess(pooled, 1.0, key)
         with_s, with_s_shares = self.grip_used_rows(self.reports["stiffness"])
         self.assertEqual(with_s_shares, shares)
-        self.assertEqual(sorted(with_s), sorted((t, s) for t in STIFFNESS_TECHNIQUES
-                                                for s in ("0", "0.05", "0.1")))
+        self.assertEqual(sorted(with_s), sorted((t, s, mu) for t in STIFFNESS_TECHNIQUES
+                                                for s in ("0", "0.05", "0.1")
+                                                for mu in ("0", "0.4")))
         for key in table:
             self.assertEqual(with_s[key], table[key], key)
+
+    def test_lowest_friction_by_road(self):
+        """The grip table's runs by road at S = 0, lowest mu 0 / 0.4: one row per technique and
+        road. Allowing for the wet road, every technique's beta RMSE is lower on both roads, and
+        its beta NEES below 1 on both, where without it the wet road's is above 5."""
+        table = [r for r in rows(section(self.text, "Sideslip sigma against the grip used"))
+                 if len(r) == 6 and r[1] in ("0.8", "0.4")]
+        self.assertEqual(sorted((r[0], r[1]) for r in table),
+                         sorted((t, mu) for t in STIFFNESS_TECHNIQUES for mu in ("0.8", "0.4")))
+        for r in table:
+            beta, nees = ([float(v) for v in r[c].split(" / ")] for c in (2, 4))
+            self.assertLess(beta[1], beta[0], r)
+            self.assertLess(nees[1], 1.0, r)
+            if r[1] == "0.4":
+                self.assertGreater(nees[0], 5.0, r)
+
+    def test_lowest_friction_option_reaches_the_study(self):
+        """--lowest-friction 0.3: the header names it; the Magic Formula tables move and the
+        matched ones, whose tires never saturate, do not; the grip table adds its rows."""
+        text = self.reports["lowest-friction"]
+        self.assertIn("--lowest-friction 0.3", text.splitlines()[2])
+        self.assertIn("allowing for roads down to a friction of 0.3", text)
+        for title, moves in (("Matched truth", False), ("Magic Formula truth", True)):
+            same = section(text, title) == section(self.text, title)
+            self.assertEqual(same, not moves, title)
+        table, _ = self.grip_used_rows(text)
+        self.assertEqual(sorted(table), sorted((t, s, mu) for t in STIFFNESS_TECHNIQUES
+                                               for s in ("0", "0.1")
+                                               for mu in ("0", "0.3", "0.4")))
 
     def test_noise_exact_table_agrees_with_the_study(self):
         """One row per manoeuvre (matched truth, mu 0.8): the noise-exact EKF's beta and r RMSE

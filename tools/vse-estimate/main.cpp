@@ -58,6 +58,9 @@ Options:
                      process noise (default: 0, left out): the tire model's error, which no
                      adaptation sees; 0.05 makes the MLP-RAEKF's sideslip sigma honest with
                      real tires (docs/estimator.md)
+  --lowest-friction MU  the lowest road friction allowed for: the linear tire's error at the
+                     grip each axle uses against MU g joins the stiffness uncertainty (default:
+                     0, left out; docs/estimator.md)
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
@@ -216,14 +219,14 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
   const std::string q_form_text = q_form == "none" ? "" : ", Q " + q_form;
   std::fprintf(stderr,
                "vse-estimate: %s (%s, preset %s, adapts %s%s, input noise %s, Q0 %s, R0 %s, "
-               "stiffness sd %g), %zu rows, dt %.4f s\n",
+               "stiffness sd %g, lowest friction %g), %zu rows, dt %.4f s\n",
                std::string(o.technique.name()).c_str(), o.single_precision ? "float" : "double",
                o.paper_preset ? "paper" : "default",
                fixed ? "nothing" : vse::estimator::adaptedNoise(config), q_form_text.c_str(),
                vse::estimator::formatNumberList(config.input_noise).c_str(),
                vse::estimator::formatNumberList(config.q0).c_str(),
                vse::estimator::formatNumberList(vse::estimator::effectiveR0(config)).c_str(),
-               config.stiffness_uncertainty, rows.size(), dt);
+               config.stiffness_uncertainty, config.lowest_friction, rows.size(), dt);
   std::fprintf(stderr, "  fused       vx %ld, r %ld, ay %ld\n", fused[0], fused[1], fused[2]);
   std::fprintf(stderr, "  gated out   vx %ld, r %ld, ay %ld\n", rejected[0], rejected[1],
                rejected[2]);

@@ -47,6 +47,9 @@ Options:
                    sensors' noise stays the simulator's] (vse-estimate --help)
   --stiffness-uncertainty S  relative one-sigma of the cornering stiffnesses the filters count
                    [0, the default tunables': left out] (vse-estimate --help)
+  --lowest-friction MU  the lowest road friction the filters allow for [0, the default
+                   tunables': left out]; the matched truth's tires never saturate, so its runs
+                   leave it out (vse-estimate --help)
   --output FILE    Markdown report [docs/results.md]
   --data DIR       time series for the plots (CSV) [docs/results]
   --subset         only the regression subset (matched truth, sine, seed 1, all techniques,
@@ -93,6 +96,7 @@ struct Scenario {
   tools::TruthStates truth;
   std::vector<double> t, beta_true, r_true, delta, ax;
   std::vector<double> grip_used;  // sqrt(ax^2 + ay^2) / (mu g) of the truth
+  tools::TruthMode mode;
 };
 
 Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode,
@@ -106,6 +110,7 @@ Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode
   tools::Maneuver::builtIn(maneuver, sim.car, sim.initial_speed, m);
   const auto samples = tools::simulate(m, sim);
   Scenario s;
+  s.mode = mode;
   s.log = tools::toSensorLog(samples);
   for (const auto& x : samples) {
     s.truth.push_back({x.vx_true, x.vy_true, x.r_true, x.fxf_true, x.fxr_true});
@@ -119,7 +124,10 @@ Scenario simulateScenario(const char* maneuver, double mu, tools::TruthMode mode
   return s;
 }
 
-RunMetrics evaluate(const Scenario& s, Technique t, const estimator::FilterConfig& config) {
+// The matched truth's tires are the model's own, linear and without a friction limit: nothing
+// saturates there for a lowest friction to allow for.
+RunMetrics evaluate(const Scenario& s, Technique t, estimator::FilterConfig config) {
+  if (s.mode == tools::TruthMode::kMatched) config.lowest_friction = 0.0;
   const auto rows = tools::runTechnique(t, false, s.log, config, &s.truth);
   RunMetrics m{};
   std::vector<double> nees, beta_nees, nis;
@@ -400,10 +408,13 @@ void writeStiffnessTable(std::ostream& md, const Results& res, int seeds,
 
 // The sideslip's NEES by the grip the car uses, pooled over the manoeuvres the linear-tire
 // model can follow, both frictions and the seeds: how far a consumer can trust sd_beta. The
-// stiffness uncertainty at 0 and 0.1 (the RAV4 profile's), and the study's own if it is another.
-void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
-                        const model::VehicleParams& car, const estimator::FilterConfig& study) {
-  const std::vector<double> values = withStudyValue({0.0, 0.1}, study.stiffness_uncertainty);
+// stiffness uncertainty at 0 and 0.1 (the RAV4 profile's) and the lowest friction allowed for at
+// 0 and 0.4 (the wet road's), and the study's own of each if it is another. Then, for the
+// study's stiffness uncertainty, what allowing for the wet road costs and gains on each road.
+void writeGripUsedTables(std::ostream& md, const Results& res, int seeds,
+                         const model::VehicleParams& car, const estimator::FilterConfig& study) {
+  const std::vector<double> stiffness = withStudyValue({0.0, 0.1}, study.stiffness_uncertainty);
+  const std::vector<double> lowest = withStudyValue({0.0, 0.4}, study.lowest_friction);
   const int followable[] = {0, 1, 4};  // sine, dlc, slalom
   std::vector<Scenario> scenarios;     // [maneuver][friction][seed], flattened
   for (int m : followable) {
@@ -416,27 +427,37 @@ void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
   }
   struct Row {
     std::string technique;
-    double stiffness;
+    double stiffness, lowest_friction;
     tools::BinnedMeans nees{kGripUsedEdges};
+    double beta_rmse[2] = {}, r_rmse[2] = {}, beta_nees[2] = {}, nis[2] = {};  // by road mu
   };
   std::vector<Row> rows;
+  const double runs_per_road = static_cast<double>(std::size(followable) * seeds);
   for (int t = 0; t < 6; ++t) {
     if (!inStiffnessTables(kTechniques[t])) continue;
-    for (double value : values) {
-      Row row{std::string(kTechniques[t].name()), value};
-      estimator::FilterConfig c = study;
-      c.stiffness_uncertainty = value;
-      std::size_t i = 0;
-      for (int m : followable) {
-        for (int f = 0; f < 2; ++f) {
-          for (int k = 0; k < seeds; ++k, ++i) {
-            row.nees.add(value == study.stiffness_uncertainty
-                             ? res[1][m][f][t][static_cast<std::size_t>(k)].beta_nees_by_grip
-                             : evaluate(scenarios[i], kTechniques[t], c).beta_nees_by_grip);
+    for (double s : stiffness) {
+      for (double mu_min : lowest) {
+        Row row{std::string(kTechniques[t].name()), s, mu_min};
+        estimator::FilterConfig c = study;
+        c.stiffness_uncertainty = s;
+        c.lowest_friction = mu_min;
+        const bool studys = s == study.stiffness_uncertainty && mu_min == study.lowest_friction;
+        std::size_t i = 0;
+        for (int m : followable) {
+          for (int f = 0; f < 2; ++f) {
+            for (int k = 0; k < seeds; ++k, ++i) {
+              const RunMetrics run = studys ? res[1][m][f][t][static_cast<std::size_t>(k)]
+                                            : evaluate(scenarios[i], kTechniques[t], c);
+              row.nees.add(run.beta_nees_by_grip);
+              row.beta_rmse[f] += run.beta_rmse / runs_per_road;
+              row.r_rmse[f] += run.r_rmse / runs_per_road;
+              row.beta_nees[f] += run.beta_nees / runs_per_road;
+              row.nis[f] += run.nis / runs_per_road;
+            }
           }
         }
+        rows.push_back(std::move(row));
       }
-      rows.push_back(std::move(row));
     }
   }
   const tools::BinnedMeans& steps = rows.front().nees;  // the truth's bins: the same in every row
@@ -448,8 +469,11 @@ void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
      << " s on; a column head gives the share of those steps in its bin. S is the stiffness "
         "uncertainty the filters count (`--stiffness-uncertainty`; "
      << study.stiffness_uncertainty
-     << " is the tables above, 0.1 the RAV4 profile's); the techniques of the table above.\n\n"
-     << "| technique | S |";
+     << " is the tables above, 0.1 the RAV4 profile's), lowest μ the lowest road friction they "
+        "allow for (`--lowest-friction`; "
+     << study.lowest_friction
+     << " is the tables above, 0.4 the wet road's); the techniques of the table above.\n\n"
+     << "| technique | S | lowest μ |";
   for (std::size_t b = 0; b < steps.bins(); ++b) {
     const auto& e = steps.edges();
     const std::string range = b == 0 ? "u < " + fixed(e[0], 1)
@@ -460,11 +484,11 @@ void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
        << fixed(100.0 * static_cast<double>(steps.count(b)) / static_cast<double>(steps.total()), 1)
        << " %) |";
   }
-  md << " all |\n|---|---|";
+  md << " all |\n|---|---|---|";
   for (std::size_t b = 0; b <= steps.bins(); ++b) md << "---|";
   md << "\n";
   for (const Row& row : rows) {
-    md << "| " << row.technique << " | " << row.stiffness;
+    md << "| " << row.technique << " | " << row.stiffness << " | " << row.lowest_friction;
     for (std::size_t b = 0; b <= row.nees.bins(); ++b) {  // the bins, then all of them
       char cell[32];
       std::snprintf(cell, sizeof cell, " %.3g",
@@ -472,6 +496,40 @@ void writeGripUsedTable(std::ostream& md, const Results& res, int seeds,
       md << " |" << cell;
     }
     md << " |\n";
+  }
+
+  // The same runs by road, at the study's S: lowest μ 0, then each other value.
+  std::vector<const Row*> shown;
+  for (const Row& row : rows) {
+    if (row.stiffness == study.stiffness_uncertainty) shown.push_back(&row);
+  }
+  std::ostringstream names;
+  for (std::size_t j = 0; j < lowest.size(); ++j) names << (j == 0 ? "" : " / ") << lowest[j];
+  md << "\nBy road, at S = " << study.stiffness_uncertainty
+     << ": the same runs' whole-run β and r RMSE, β NEES (1 for an honest sd_β) and NIS (3 "
+        "expected), each the mean over the three manoeuvres and the seeds, with lowest μ "
+     << names.str()
+     << ". Lowest μ 0.4 on the dry road allows for twice the grip used that the road's own μ "
+        "would, so there sd_β errs on the safe side.\n\n"
+     << "| technique | μ | β RMSE, lowest μ " << names.str()
+     << " (rad) | r RMSE, same (rad/s) | β NEES, "
+     << "same | NIS, same |\n|---|---|---|---|---|---|\n";
+  for (std::size_t first = 0; first < shown.size(); first += lowest.size()) {
+    for (int f = 0; f < 2; ++f) {
+      md << "| " << shown[first]->technique << " | " << kFrictions[f];
+      const auto cell = [&](auto metric, bool scientific) {
+        md << " | ";
+        for (std::size_t j = 0; j < lowest.size(); ++j) {
+          const double v = metric(*shown[first + j]);
+          md << (j == 0 ? "" : " / ") << (scientific ? sci(v) : fixed(v, 2));
+        }
+      };
+      cell([f](const Row& r) { return r.beta_rmse[f]; }, true);
+      cell([f](const Row& r) { return r.r_rmse[f]; }, true);
+      cell([f](const Row& r) { return r.beta_nees[f]; }, false);
+      cell([f](const Row& r) { return r.nis[f]; }, false);
+      md << " |\n";
+    }
   }
 }
 
@@ -721,6 +779,9 @@ int main(int argc, char** argv) {
   if (config.stiffness_uncertainty != 0.0)
     md << ", and the cornering stiffnesses as known to a relative one-sigma of "
        << config.stiffness_uncertainty << " (--stiffness-uncertainty)";
+  if (config.lowest_friction != 0.0)
+    md << ", allowing for roads down to a friction of " << config.lowest_friction
+       << " in the Magic Formula runs (--lowest-friction)";
   md << ". Seeds 1.." << seeds << ".\n";
   for (int mode = 0; mode < 2; ++mode) {
     md << "\n## "
@@ -732,7 +793,7 @@ int main(int argc, char** argv) {
   writeOneCovarianceTable(md, res, seeds, car, config, adapted_noise);
   writeQFormTable(md, res, seeds, car, config);
   writeStiffnessTable(md, res, seeds, car, config);
-  writeGripUsedTable(md, res, seeds, car, config);
+  writeGripUsedTables(md, res, seeds, car, config);
   writeNoiseExactTable(md, res, seeds, car, config);
 
   // Sensitivity (tables 9-10): the estimator's parameter perturbed by +-1 %, truth nominal; O is

@@ -225,7 +225,9 @@ std::string header(const vse::profile::VehicleProfile& p, const std::string& ns,
     << "    .r0 = " << list(t.r0) << ",\n"
     << "    .stiffness_uncertainty = "
     << (t.stiffness_uncertainty ? number(*t.stiffness_uncertainty) : std::string("std::nullopt"))
-    << ",\n};\n\n"
+    << ",\n"
+    << "    .lowest_friction = "
+    << (t.lowest_friction ? number(*t.lowest_friction) : std::string("std::nullopt")) << ",\n};\n\n"
     << "inline constexpr vse::app::ProfileSettings kSettings{kPlausibility, kOffsets, kVehicle,\n"
     << "                                                     kTunables};\n\n"
     << "}  // namespace " << ns << "\n";

@@ -76,11 +76,19 @@ struct FilterConfig {
   // noise in the same way: each predict adds Gc diag(s^2, s^2) Gc' q_period / dt, Gc =
   // df/d(dC/C) (FilterCore::addStiffnessNoise). Gc grows with dt, and unlike a sensor's noise the
   // model's error does not average out over more samples, so the factor q_period / dt keeps its
-  // variance per second independent of the step, as Q's is. A real tire is not the model's linear
-  // one; the innovations do not show that error (it hides in a biased Vy), so no adaptation can
-  // find it, and the MLP-RAEKF's sideslip sigma came out 3.4 times too small with Magic Formula
-  // tires (docs/results-commentary.md). Zero (the default) leaves the term out.
+  // variance per second independent of the step, as Q's is. The same error moves the ay
+  // prediction, so each update adds Ga diag(s^2, s^2) Ga' to the ay innovation's variance, Ga =
+  // d(ay)/d(dC/C). A real tire is not the model's linear one; the innovations do not show that
+  // error (it hides in a biased Vy), so no adaptation can find it, and the MLP-RAEKF's sideslip
+  // sigma came out 3.4 times too small with Magic Formula tires (docs/results-commentary.md).
+  // Zero (the default) leaves the term out.
   double stiffness_uncertainty = 0.0;
+  // The lowest road friction the filters allow for. Above it, the linear tire's error grows with
+  // the grip each axle uses (Model::saturationStiffnessError: 2 % at a fifth of mu g, 20 % at
+  // 0.6, 100 % at the limit), and the filters add it to the stiffness uncertainty above, as
+  // s^2 + e^2 per axle. On a road with more grip the sigma errs on the safe side; on one with
+  // less it is too small near the limit. Zero leaves the term out (the paper's model).
+  double lowest_friction = 0.0;
   double cm_forgetting = 0.997;  // b of eq 53
   // CM (eq 55) and the MLP-UKF's EM form (eq 67) adapt Q as a full matrix (the paper's form), or
   // on its diagonal only, as the MLP-EKF always does. Full is the default: for CM, with the

@@ -80,7 +80,9 @@ class FilterCore {
       input_sd_[j] = T(c.input_noise[j]);
       input_noise_ = input_noise_ || c.input_noise[j] != 0.0;
     }
-    stiffness_sd_ = T(c.stiffness_uncertainty * std::sqrt(1.0 / q_per_step));  // exactly s at 10 ms
+    stiffness_sd_ = T(c.stiffness_uncertainty);
+    stiffness_step_scale_ = T(std::sqrt(1.0 / q_per_step));  // exactly 1 at 10 ms
+    inv_lowest_friction_ = T(c.lowest_friction > 0.0 ? 1.0 / c.lowest_friction : 0.0);
     limits_.adapt_q = c.adapt_process_noise;
     limits_.adapt_r = c.adapt_measurement_noise;
     limits_.q_diagonal = c.diagonal_q;
@@ -288,19 +290,55 @@ class FilterCore {
     addOuterProducts(g);
   }
 
+  // The axle stiffnesses' relative one-sigma this step (config.hpp: stiffness_uncertainty, and
+  // the linear tire's error at the grip the prior estimate uses above lowest_friction), one
+  // evaluation shared by the predict's and the update's terms below.
+  struct StiffnessSd {
+    T front, rear;
+  };
+  [[gnu::always_inline]] StiffnessSd stiffnessSd(const Context& ctx,
+                                                 const StateVector& x_si) const {
+    if constexpr (requires { model_.saturationStiffnessError(ctx, x_si, inv_lowest_friction_); }) {
+      if (inv_lowest_friction_ == T(0)) return {stiffness_sd_, stiffness_sd_};
+      const auto e = model_.saturationStiffnessError(ctx, x_si, inv_lowest_friction_);
+      const T s2 = stiffness_sd_ * stiffness_sd_;
+      return {std::sqrt(s2 + e.front * e.front), std::sqrt(s2 + e.rear * e.rear)};
+    } else {
+      return {T(0), T(0)};
+    }
+  }
+  bool countsStiffness() const { return stiffness_sd_ != T(0) || inv_lowest_friction_ != T(0); }
+
   // The tire model's error as process noise (config.hpp FilterConfig::stiffness_uncertainty):
-  // P- += Gc diag(s^2, s^2) Gc', Gc = df/d(dC/C) at the prior estimate (Model::stiffnessJacobian),
-  // like the inputs' term above. Models without tire stiffnesses (the tests' linear one) have
-  // no such term.
-  [[gnu::always_inline]] void addStiffnessNoise(const Context& ctx, const StateVector& x_si) {
+  // P- += Gc diag(sd^2) Gc' q_period / dt, Gc = df/d(dC/C) at the prior estimate
+  // (Model::stiffnessJacobian), like the inputs' term above. Models without tire stiffnesses (the
+  // tests' linear one) have no such term.
+  [[gnu::always_inline]] void addStiffnessNoise(const Context& ctx, const StateVector& x_si,
+                                                const StiffnessSd& sd) {
     if constexpr (requires { model_.stiffnessJacobian(ctx, x_si, dt_); }) {
-      if (stiffness_sd_ == T(0)) return;
+      if (!countsStiffness()) return;
       const typename Model::StiffnessMatrix G = model_.stiffnessJacobian(ctx, x_si, dt_);
-      T g[Model::kRandomWalkStart][2];  // scaled rows of G s
+      const T per_step[2] = {sd.front * stiffness_step_scale_, sd.rear * stiffness_step_scale_};
+      T g[Model::kRandomWalkStart][2];  // scaled rows of G diag(sd)
       VSE_UNROLL for (int i = 0; i < Model::kRandomWalkStart; ++i) {
-        VSE_UNROLL for (int j = 0; j < 2; ++j) g[i][j] = G(i, j) * (stiffness_sd_ / scale(i));
+        VSE_UNROLL for (int j = 0; j < 2; ++j) g[i][j] = G(i, j) * (per_step[j] / scale(i));
       }
       addOuterProducts(g);
+    }
+  }
+
+  // The same error in the ay prediction: S(ay, ay) += (Ga_f sd_f)^2 + (Ga_r sd_r)^2, Ga =
+  // d(ay)/d(dC/C) at the predicted state (Model::ayStiffnessJacobian). Without it, ay pins Vy
+  // through a stiffness taken as exact, and sd_beta stays too small however large sd is.
+  [[gnu::always_inline]] void addStiffnessMeasurementNoise(const Context& ctx,
+                                                           const StateVector& x_si,
+                                                           const StiffnessSd& sd,
+                                                           MeasurementMatrix& S) const {
+    if constexpr (requires { model_.ayStiffnessJacobian(ctx, x_si); }) {
+      if (!countsStiffness()) return;
+      const auto ga = model_.ayStiffnessJacobian(ctx, x_si);
+      const T front = ga.front * sd.front, rear = ga.rear * sd.rear;
+      S(Model::kMeasAy, Model::kMeasAy) += front * front + rear * rear;
     }
   }
 
@@ -474,8 +512,10 @@ class FilterCore {
   Input last_input_ = Input::Zero();
   T input_sd_[U] = {};  // FilterConfig::input_noise
   bool input_noise_ = false;
-  T stiffness_sd_ = T(0);     // FilterConfig::stiffness_uncertainty
-  Context contexts_[2] = {};  // this step's and the previous step's (beginStep)
+  T stiffness_sd_ = T(0);          // FilterConfig::stiffness_uncertainty
+  T stiffness_step_scale_ = T(1);  // sqrt(q_period / dt): the process term's per-step scale
+  T inv_lowest_friction_ = T(0);   // 1 / FilterConfig::lowest_friction, 0 if off
+  Context contexts_[2] = {};       // this step's and the previous step's (beginStep)
   std::uint8_t current_context_ = 0;
   bool input_held_ = false;  // contexts_ holds a previous step's input
   // finishStep left the Cholesky factor of P in its L, and P has not changed since: only

@@ -1,10 +1,10 @@
 // The estimator tunables that every command line takes (vse-estimate, vse-eval, vse-firmware):
 // --adapt-noise both|q|r, --input-noise SD_DELTA,SD_AX, --q-form full|diagonal,
-// --q0 VX,VY,R,FXF,FXR, --r0 VX,R,AY and --stiffness-uncertainty S. Each tool parses them into
-// TunableOptions and applies them over the preset it builds, so all three take the same words and
-// refuse the same values; a vehicle profile's [filter] section takes the same values under key
-// names (adapt_noise, ...). Host-side: the estimator core does not include it. It keeps the words
-// given as the canonical literals, so it allocates nothing either.
+// --q0 VX,VY,R,FXF,FXR, --r0 VX,R,AY, --stiffness-uncertainty S and --lowest-friction MU. Each tool
+// parses them into TunableOptions and applies them over the preset it builds, so all three take the
+// same words and refuse the same values; a vehicle profile's [filter] section takes the same values
+// under key names (adapt_noise, ...). Host-side: the estimator core does not include it. It keeps
+// the words given as the canonical literals, so it allocates nothing either.
 #pragma once
 
 #include <array>
@@ -25,7 +25,8 @@ namespace vse::estimator {
 //   each at least zero;
 // - r0, "VX,R,AY": the diagonal of R0, the speed, yaw-rate and ay sensors' variances (SI), each
 //   above zero;
-// - stiffness_uncertainty: one fraction from 0 to 1.
+// - stiffness_uncertainty: one fraction from 0 to 1;
+// - lowest_friction: one road friction from 0 (the term left out) to 2.
 
 // What the parsers accept, for the tools' error messages.
 inline constexpr const char* kInputNoiseForm = "SD_DELTA,SD_AX, two numbers >= 0";
@@ -33,6 +34,7 @@ inline constexpr const char* kQ0Form =
     "VX,VY,R,FXF,FXR, five variances per 10 ms >= 0 (m^2/s^2, m^2/s^2, rad^2/s^2, N^2, N^2)";
 inline constexpr const char* kR0Form = "VX,R,AY, three variances > 0 (m^2/s^2, rad^2/s^2, m^2/s^4)";
 inline constexpr const char* kStiffnessUncertaintyForm = "a fraction from 0 to 1";
+inline constexpr const char* kLowestFrictionForm = "a road friction from 0 (off) to 2";
 
 // False, and `out` unchanged, unless `text` is N finite numbers separated by single commas, each
 // at least zero, or above zero if `positive`.
@@ -54,12 +56,12 @@ bool parseNumberList(std::string_view text, std::array<double, N>& out, bool pos
   return true;
 }
 
-// False, and `out` unchanged, unless `text` is one number from 0 to 1.
-inline bool parseStiffnessUncertainty(std::string_view text, double& out) {
+// False, and `out` unchanged, unless `text` is one number from 0 to `max`.
+inline bool parseNumberUpTo(std::string_view text, double max, double& out) {
   double v = 0.0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc{} || ptr != end || !(v >= 0.0 && v <= 1.0)) return false;
+  if (text.empty() || ec != std::errc{} || ptr != end || !(v >= 0.0 && v <= max)) return false;
   out = v;
   return true;
 }
@@ -91,18 +93,20 @@ struct TunableOptions {
   std::optional<std::array<double, 5>> q0;
   std::optional<std::array<double, 3>> r0;
   std::optional<double> stiffness_uncertainty;
+  std::optional<double> lowest_friction;
 
   struct Name {
     std::string_view option;  // on a command line
     std::string_view key;     // in a profile's [filter] section
   };
-  static constexpr std::array<Name, 6> kNames = {
+  static constexpr std::array<Name, 7> kNames = {
       {{"--adapt-noise", "adapt_noise"},
        {"--input-noise", "input_noise"},
        {"--q-form", "q_form"},
        {"--q0", "q0"},
        {"--r0", "r0"},
-       {"--stiffness-uncertainty", "stiffness_uncertainty"}}};
+       {"--stiffness-uncertainty", "stiffness_uncertainty"},
+       {"--lowest-friction", "lowest_friction"}}};
 
   static bool isOption(std::string_view option) {
     for (const Name& n : kNames) {
@@ -141,10 +145,14 @@ struct TunableOptions {
       std::array<double, 3> variances{};
       if (!parseNumberList(value, variances, true)) return kR0Form;
       r0 = variances;
-    } else {
+    } else if (option == "--stiffness-uncertainty") {
       double s = 0.0;
-      if (!parseStiffnessUncertainty(value, s)) return kStiffnessUncertaintyForm;
+      if (!parseNumberUpTo(value, 1.0, s)) return kStiffnessUncertaintyForm;
       stiffness_uncertainty = s;
+    } else {
+      double mu = 0.0;
+      if (!parseNumberUpTo(value, 2.0, mu)) return kLowestFrictionForm;
+      lowest_friction = mu;
     }
     return nullptr;
   }
@@ -160,6 +168,8 @@ struct TunableOptions {
     if (r0) f("--r0", formatNumberList(*r0).c_str());
     if (stiffness_uncertainty)
       f("--stiffness-uncertainty", formatNumberList(std::array{*stiffness_uncertainty}).c_str());
+    if (lowest_friction)
+      f("--lowest-friction", formatNumberList(std::array{*lowest_friction}).c_str());
   }
 
   // Over the preset's values: only what was given changes.
@@ -170,6 +180,7 @@ struct TunableOptions {
     if (q0) config.q0 = *q0;
     if (r0) config.r0 = *r0;
     if (stiffness_uncertainty) config.stiffness_uncertainty = *stiffness_uncertainty;
+    if (lowest_friction) config.lowest_friction = *lowest_friction;
   }
 };
 

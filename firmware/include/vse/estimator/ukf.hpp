@@ -179,14 +179,16 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
   sampleCovariance(d, this->Q_, this->P_);
   const StateVector prior_si = this->toSI(prior);
   this->addInputNoise(ctx.predict, prior_si);
-  this->addStiffnessNoise(ctx.predict, prior_si);
+  const auto stiffness_sd = this->stiffnessSd(ctx.predict, prior_si);
+  this->addStiffnessNoise(ctx.predict, prior_si, stiffness_sd);
 
   const std::uint8_t available = this->availableMask(y);
   if (available != 0) {
     // Redraw around the prediction, so the update sees Q; through h (eq 41).
     if (!factorCovariance(L, y)) return this->status_;
     MeasurementVector gam[kSigmaPoints];
-    gam[0] = this->model_.measure(ctx.update, this->toSI(this->x_));
+    const StateVector predicted_si = this->toSI(this->x_);
+    gam[0] = this->model_.measure(ctx.update, predicted_si);
     VSE_UNROLL for (int c = 0; c < N; ++c) {
       sigmaPair(L, c, plus, minus);
       gam[1 + c] = this->model_.measure(ctx.update, this->toSI(plus));
@@ -199,6 +201,7 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
     const MeasurementVector y_pred = meanAndDeviations(gam, dy);
     MeasurementMatrix S;  // exactly symmetric, as the EKF's: the noise adaptation relies on it
     sampleCovariance(dy, this->R_, S);
+    this->addStiffnessMeasurementNoise(ctx.update, predicted_si, stiffness_sd, S);
     Eigen::Matrix<T, M, N> PxyT;
     const T w = wi_ * gamma_;
     VSE_UNROLL for (int m = 0; m < M; ++m) {

@@ -299,6 +299,38 @@ class SingleTrackModel {
     return G;
   }
 
+  // d(ay)/ds for the same relative errors: the stiffness error moves the ay prediction (eq 16)
+  // as well as the dynamics, so the filters count it in the ay innovation's variance too. Zero
+  // in the kinematic mode.
+  struct AxlePair {
+    T front, rear;
+  };
+  [[gnu::always_inline]] AxlePair ayStiffnessJacobian(const Context& c, const State& x) const {
+    if (c.mode != LateralMode::kDynamic) return {T(0), T(0)};
+    const LateralForces f = lateralForces(c, x);
+    return {f.fyf * c.cos_delta * inv_m_, f.fyr * inv_m_};
+  }
+
+  // The linear tire's relative stiffness error at the grip each axle uses, on a road of friction
+  // 1 / inv_mu: u = |(Fx, Fy)| / (mu Fz) of the estimate, and a tire whose force saturates as
+  // F = mu Fz x / sqrt(1 + x^2), x = C alpha / (mu Fz), needs the slip angle u / sqrt(1 - u^2)
+  // for it where the linear one needs u. Its secant stiffness is then sqrt(1 - u^2) C, short of
+  // C by 1 - sqrt(1 - u^2) = u^2 / (1 + sqrt(1 - u^2)) (the cancellation-free form): 2 % at
+  // u = 0.2, 20 % at 0.6, 1 at u >= 1. A Magic Formula tire's deficit is about 0.6 times this
+  // (docs/estimator.md), so the bound errs on the safe side; the sqrt keeps it portable.
+  [[gnu::always_inline]] AxlePair saturationStiffnessError(const Context& c, const State& x,
+                                                           const T& inv_mu) const {
+    if (c.mode != LateralMode::kDynamic) return {T(0), T(0)};
+    const LateralForces f = lateralForces(c, x);
+    const auto deficit = [&inv_mu](const T& fx, const T& fy, const T& fz) {
+      if (fz <= T(0)) return T(1);
+      const T k = inv_mu / fz;
+      const T u2 = (fx * fx + fy * fy) * (k * k);
+      return u2 < T(1) ? u2 / (T(1) + std::sqrt(T(1) - u2)) : T(1);
+    };
+    return {deficit(x(kFxf), f.fyf, c.fz.front), deficit(x(kFxr), f.fyr, c.fz.rear)};
+  }
+
   // h(x, u), eq 16/28.
   [[gnu::always_inline]] Measurement measure(const Context& c, const State& x) const {
     Measurement y;
