@@ -20,6 +20,8 @@ std::vector<BenchmarkDef> allBenchmarks() {
   per_technique.template operator()<StepRunner, float>("step", "float");
   per_technique.template operator()<ExactInputsStepRunner, double>("step-exact-inputs", "double");
   per_technique.template operator()<StiffnessStepRunner, double>("step-stiffness", "double");
+  per_technique.template operator()<LowestFrictionStepRunner, double>("step-lowest-friction",
+                                                                      "double");
   out.push_back(makeBenchmark<ModelRunner<double>>("model/double"));
   out.push_back(makeBenchmark<ModelRunner<float>>("model/float"));
   per_technique.template operator()<LoopRunner, double>("loop", "double");

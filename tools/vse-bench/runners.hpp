@@ -43,6 +43,12 @@ inline estimator::FilterConfig stiffnessConfig() {
   c.stiffness_uncertainty = 0.05;
   return c;
 }
+// The same, allowing for a road as slippery as 0.4 (FilterConfig::lowest_friction, off by default).
+inline estimator::FilterConfig lowestFrictionConfig() {
+  estimator::FilterConfig c = stiffnessConfig();
+  c.lowest_friction = 0.4;
+  return c;
+}
 
 // One estimator step: predict + update + adaptation + gating + status.
 template <typename Filter, estimator::FilterConfig (*kConfig)()>
@@ -72,6 +78,8 @@ template <typename Filter>
 using ExactInputsStepRunner = StepRunnerOf<Filter, exactInputsConfig>;
 template <typename Filter>
 using StiffnessStepRunner = StepRunnerOf<Filter, stiffnessConfig>;
+template <typename Filter>
+using LowestFrictionStepRunner = StepRunnerOf<Filter, lowestFrictionConfig>;
 
 // The model alone: context (sin/cos of delta), f, F, h, H.
 template <typename T>

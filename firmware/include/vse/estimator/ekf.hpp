@@ -54,8 +54,7 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
   this->x_ = this->fromSI(x_pred_si);
   propagateCovariance<Model>(F, this->P_, this->Q_);
   this->addInputNoise(ctx.predict, x_si);
-  const auto stiffness_sd = this->stiffnessSd(ctx.predict, x_si);
-  this->addStiffnessNoise(ctx.predict, x_si, stiffness_sd);
+  this->addStiffnessNoise(ctx.predict, x_si);
 
   // Update, eq 23-25, with the rows that are available and pass the gate.
   const std::uint8_t available = this->availableMask(y);
@@ -67,7 +66,7 @@ auto Ekf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
     multiplyHP<Model>(H, this->P_, HP);
     MeasurementMatrix S;
     innovationCovariance<Model>(HP, H, this->R_, S);
-    this->addStiffnessMeasurementNoise(ctx.update, x_pred_si, stiffness_sd, S);
+    this->addStiffnessMeasurementNoise(ctx.update, x_pred_si, S);
     const GateResult g = this->gate(e, S, available);
     if (g.mask != 0) {
       for (int i = 0; i < M; ++i) {

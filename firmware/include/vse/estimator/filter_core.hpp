@@ -83,6 +83,7 @@ class FilterCore {
     stiffness_sd_ = T(c.stiffness_uncertainty);
     stiffness_step_scale_ = T(std::sqrt(1.0 / q_per_step));  // exactly 1 at 10 ms
     inv_lowest_friction_ = T(c.lowest_friction > 0.0 ? 1.0 / c.lowest_friction : 0.0);
+    counts_stiffness_ = c.stiffness_uncertainty != 0.0 || c.lowest_friction > 0.0;
     limits_.adapt_q = c.adapt_process_noise;
     limits_.adapt_r = c.adapt_measurement_noise;
     limits_.q_diagonal = c.diagonal_q;
@@ -290,33 +291,22 @@ class FilterCore {
     addOuterProducts(g);
   }
 
-  // The axle stiffnesses' relative one-sigma this step (config.hpp: stiffness_uncertainty, and
-  // the linear tire's error at the grip the prior estimate uses above lowest_friction), one
-  // evaluation shared by the predict's and the update's terms below.
-  struct StiffnessSd {
-    T front, rear;
-  };
-  [[gnu::always_inline]] StiffnessSd stiffnessSd(const Context& ctx,
-                                                 const StateVector& x_si) const {
-    if constexpr (requires { model_.saturationStiffnessError(ctx, x_si, inv_lowest_friction_); }) {
-      if (inv_lowest_friction_ == T(0)) return {stiffness_sd_, stiffness_sd_};
-      const auto e = model_.saturationStiffnessError(ctx, x_si, inv_lowest_friction_);
-      const T s2 = stiffness_sd_ * stiffness_sd_;
-      return {std::sqrt(s2 + e.front * e.front), std::sqrt(s2 + e.rear * e.rear)};
-    } else {
-      return {T(0), T(0)};
-    }
-  }
-  bool countsStiffness() const { return stiffness_sd_ != T(0) || inv_lowest_friction_ != T(0); }
-
-  // The tire model's error as process noise (config.hpp FilterConfig::stiffness_uncertainty):
-  // P- += Gc diag(sd^2) Gc' q_period / dt, Gc = df/d(dC/C) at the prior estimate
-  // (Model::stiffnessJacobian), like the inputs' term above. Models without tire stiffnesses (the
-  // tests' linear one) have no such term.
-  [[gnu::always_inline]] void addStiffnessNoise(const Context& ctx, const StateVector& x_si,
-                                                const StiffnessSd& sd) {
+  // The tire model's error as process noise (config.hpp FilterConfig::stiffness_uncertainty and
+  // lowest_friction): P- += Gc diag(sd^2) Gc' q_period / dt, Gc = df/d(dC/C) at the prior
+  // estimate (Model::stiffnessJacobian), like the inputs' term above, sd each axle's relative
+  // one-sigma: s, or sqrt(s^2 + e^2) with e the linear tire's error at the grip the prior uses
+  // (Model::saturationStiffnessError). sd is kept for this step's update. Models without tire
+  // stiffnesses (the tests' linear one) have no such term.
+  [[gnu::always_inline]] void addStiffnessNoise(const Context& ctx, const StateVector& x_si) {
     if constexpr (requires { model_.stiffnessJacobian(ctx, x_si, dt_); }) {
-      if (!countsStiffness()) return;
+      if (!counts_stiffness_) return;
+      StiffnessSd& sd = step_stiffness_sd_;
+      sd = {stiffness_sd_, stiffness_sd_};
+      if (inv_lowest_friction_ != T(0)) {
+        const auto e = model_.saturationStiffnessError(ctx, x_si, inv_lowest_friction_);
+        const T s2 = stiffness_sd_ * stiffness_sd_;
+        sd = {std::sqrt(s2 + e.front * e.front), std::sqrt(s2 + e.rear * e.rear)};
+      }
       const typename Model::StiffnessMatrix G = model_.stiffnessJacobian(ctx, x_si, dt_);
       const T per_step[2] = {sd.front * stiffness_step_scale_, sd.rear * stiffness_step_scale_};
       T g[Model::kRandomWalkStart][2];  // scaled rows of G diag(sd)
@@ -328,14 +318,15 @@ class FilterCore {
   }
 
   // The same error in the ay prediction: S(ay, ay) += (Ga_f sd_f)^2 + (Ga_r sd_r)^2, Ga =
-  // d(ay)/d(dC/C) at the predicted state (Model::ayStiffnessJacobian). Without it, ay pins Vy
-  // through a stiffness taken as exact, and sd_beta stays too small however large sd is.
+  // d(ay)/d(dC/C) at the predicted state (Model::ayStiffnessJacobian), sd the predict's. Without
+  // it, ay pins Vy through a stiffness taken as exact, and sd_beta stays too small however large
+  // sd is.
   [[gnu::always_inline]] void addStiffnessMeasurementNoise(const Context& ctx,
                                                            const StateVector& x_si,
-                                                           const StiffnessSd& sd,
                                                            MeasurementMatrix& S) const {
     if constexpr (requires { model_.ayStiffnessJacobian(ctx, x_si); }) {
-      if (!countsStiffness()) return;
+      if (!counts_stiffness_) return;
+      const StiffnessSd& sd = step_stiffness_sd_;
       const auto ga = model_.ayStiffnessJacobian(ctx, x_si);
       const T front = ga.front * sd.front, rear = ga.rear * sd.rear;
       S(Model::kMeasAy, Model::kMeasAy) += front * front + rear * rear;
@@ -515,7 +506,12 @@ class FilterCore {
   T stiffness_sd_ = T(0);          // FilterConfig::stiffness_uncertainty
   T stiffness_step_scale_ = T(1);  // sqrt(q_period / dt): the process term's per-step scale
   T inv_lowest_friction_ = T(0);   // 1 / FilterConfig::lowest_friction, 0 if off
-  Context contexts_[2] = {};       // this step's and the previous step's (beginStep)
+  bool counts_stiffness_ = false;  // either of the two above is on
+  struct StiffnessSd {
+    T front, rear;
+  };
+  StiffnessSd step_stiffness_sd_ = {};  // this step's, from the predict for the update
+  Context contexts_[2] = {};            // this step's and the previous step's (beginStep)
   std::uint8_t current_context_ = 0;
   bool input_held_ = false;  // contexts_ holds a previous step's input
   // finishStep left the Cholesky factor of P in its L, and P has not changed since: only

@@ -179,8 +179,7 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
   sampleCovariance(d, this->Q_, this->P_);
   const StateVector prior_si = this->toSI(prior);
   this->addInputNoise(ctx.predict, prior_si);
-  const auto stiffness_sd = this->stiffnessSd(ctx.predict, prior_si);
-  this->addStiffnessNoise(ctx.predict, prior_si, stiffness_sd);
+  this->addStiffnessNoise(ctx.predict, prior_si);
 
   const std::uint8_t available = this->availableMask(y);
   if (available != 0) {
@@ -201,7 +200,7 @@ auto Ukf<T, ModelT, AdaptT>::step(const Input& u, const Measurement& y) -> const
     const MeasurementVector y_pred = meanAndDeviations(gam, dy);
     MeasurementMatrix S;  // exactly symmetric, as the EKF's: the noise adaptation relies on it
     sampleCovariance(dy, this->R_, S);
-    this->addStiffnessMeasurementNoise(ctx.update, predicted_si, stiffness_sd, S);
+    this->addStiffnessMeasurementNoise(ctx.update, predicted_si, S);
     Eigen::Matrix<T, M, N> PxyT;
     const T w = wi_ * gamma_;
     VSE_UNROLL for (int m = 0; m < M; ++m) {
