@@ -147,32 +147,30 @@ Figures runSine(double stiffness_sd, double mu = 0.8, double lowest_friction = 0
   return {tools::rmse(tools::sideslipSeries(rows), beta_true), tools::mean(z2)};
 }
 
-TEST(StiffnessUncertainty, MakesTheMlpRaekfSideslipSigmaHonestWithRealTires) {
-  const Figures without = runSine(0.0);
-  const Figures with = runSine(kStiffnessSd);
-  std::printf(
-      "Magic Formula sine, mu 0.8, MLP-RAEKF, seed 1: beta RMSE %.3e -> %.3e rad, beta NEES "
-      "%.2f -> %.2f\n",
-      without.beta_rmse, with.beta_rmse, without.beta_nees, with.beta_nees);
+// A term fixes a too-small sigma: without it the beta NEES is over 5, with it under 2, and the
+// beta error is no more than 10 % larger.
+void expectTheTermMakesTheSigmaHonest(const char* what, const Figures& without,
+                                      const Figures& with) {
+  std::printf("%s: beta RMSE %.3e -> %.3e rad, beta NEES %.2f -> %.2f\n", what, without.beta_rmse,
+              with.beta_rmse, without.beta_nees, with.beta_nees);
   EXPECT_GT(without.beta_nees, 5.0) << "the problem the term is for";
   EXPECT_LT(with.beta_nees, 2.0);
   EXPECT_LT(with.beta_rmse, 1.1 * without.beta_rmse);
 }
 
+TEST(StiffnessUncertainty, MakesTheMlpRaekfSideslipSigmaHonestWithRealTires) {
+  expectTheTermMakesTheSigmaHonest("Magic Formula sine, mu 0.8, MLP-RAEKF, seed 1, S 0 -> 0.05",
+                                   runSine(0.0), runSine(kStiffnessSd));
+}
+
 // On a wet road the sine's 0.3 g uses up to about 0.8 of the grip, where a Magic Formula tire
-// needs a third more slip angle than the linear one for its force (docs/estimator.md): sd_beta
-// is too small there however well the stiffness is known at small slip, unless the filter allows
-// for a road as slippery as this one.
+// needs a third more slip angle than the linear one for its force: sd_beta is too small there
+// however well the stiffness is known at small slip, unless the filter allows for a road as
+// slippery as this one.
 TEST(StiffnessUncertainty, LowestFrictionMakesTheSideslipSigmaHonestNearTheLimit) {
-  const Figures without = runSine(0.0, 0.4);
-  const Figures with = runSine(0.0, 0.4, 0.4);
-  std::printf(
-      "Magic Formula sine, mu 0.4, MLP-RAEKF, seed 1: lowest_friction 0 -> 0.4: beta RMSE %.3e "
-      "-> %.3e rad, beta NEES %.2f -> %.2f\n",
-      without.beta_rmse, with.beta_rmse, without.beta_nees, with.beta_nees);
-  EXPECT_GT(without.beta_nees, 5.0) << "the problem the term is for";
-  EXPECT_LT(with.beta_nees, 2.0);
-  EXPECT_LT(with.beta_rmse, 1.1 * without.beta_rmse);
+  expectTheTermMakesTheSigmaHonest(
+      "Magic Formula sine, mu 0.4, MLP-RAEKF, seed 1, lowest friction 0 -> 0.4", runSine(0.0, 0.4),
+      runSine(0.0, 0.4, 0.4));
 }
 
 }  // namespace

@@ -365,7 +365,7 @@ void writeQFormTable(std::ostream& md, const Results& res, int seeds,
   writeVariantRows(md, res, seeds, car, v);
 }
 
-// The stiffness uncertainties a table compares, with the study's own added if it is another.
+// The values of one setting a table compares, with the study's own added if it is another.
 std::vector<double> withStudyValue(std::vector<double> values, double study) {
   if (std::find(values.begin(), values.end(), study) == values.end()) {
     values.push_back(study);
@@ -441,13 +441,13 @@ void writeGripUsedTables(std::ostream& md, const Results& res, int seeds,
         estimator::FilterConfig c = study;
         c.stiffness_uncertainty = s;
         c.lowest_friction = mu_min;
-        const bool studys = s == study.stiffness_uncertainty && mu_min == study.lowest_friction;
+        const bool from_study = s == study.stiffness_uncertainty && mu_min == study.lowest_friction;
         std::size_t i = 0;
         for (int m : followable) {
           for (int f = 0; f < 2; ++f) {
             for (int k = 0; k < seeds; ++k, ++i) {
-              const RunMetrics run = studys ? res[1][m][f][t][static_cast<std::size_t>(k)]
-                                            : evaluate(scenarios[i], kTechniques[t], c);
+              const RunMetrics run = from_study ? res[1][m][f][t][static_cast<std::size_t>(k)]
+                                                : evaluate(scenarios[i], kTechniques[t], c);
               row.nees.add(run.beta_nees_by_grip);
               row.beta_rmse[f] += run.beta_rmse / runs_per_road;
               row.r_rmse[f] += run.r_rmse / runs_per_road;

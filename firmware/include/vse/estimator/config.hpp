@@ -83,11 +83,12 @@ struct FilterConfig {
   // sigma came out 3.4 times too small with Magic Formula tires (docs/results-commentary.md).
   // Zero (the default) leaves the term out.
   double stiffness_uncertainty = 0.0;
-  // The lowest road friction the filters allow for. Above it, the linear tire's error grows with
-  // the grip each axle uses (Model::saturationStiffnessError: 2 % at a fifth of mu g, 20 % at
-  // 0.6, 100 % at the limit), and the filters add it to the stiffness uncertainty above, as
-  // s^2 + e^2 per axle. On a road with more grip the sigma errs on the safe side; on one with
-  // less it is too small near the limit. Zero leaves the term out (the paper's model).
+  // The lowest road friction the filters allow for. They take the grip each axle uses as if the
+  // road had this friction, and the linear tire's error e at that grip (Model::
+  // saturationStiffnessError: 2 % of the stiffness at a fifth of the grip, 20 % at 0.6, 100 % at
+  // the limit) joins the stiffness uncertainty above per axle, sqrt(s^2 + e^2), in both terms.
+  // On a road with more grip the sigma errs on the safe side; on one with less it is too small
+  // near the limit. Zero leaves the term out (the paper's model).
   double lowest_friction = 0.0;
   double cm_forgetting = 0.997;  // b of eq 53
   // CM (eq 55) and the MLP-UKF's EM form (eq 67) adapt Q as a full matrix (the paper's form), or
