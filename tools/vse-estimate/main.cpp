@@ -54,10 +54,10 @@ Options:
   --r0 VX,R,AY       the speed, yaw-rate and ay sensors' variances (m^2/s^2, rad^2/s^2,
                      m^2/s^4), the diagonal of R0 (default: the preset's, 0.0025,1e-05,0.01,
                      ESC-class; the paper preset's is 0.64 each)
-  --stiffness-uncertainty S  relative one-sigma of the axle cornering stiffnesses, counted as
-                     process noise (default: 0, left out): the tire model's error, which no
-                     adaptation sees; 0.05 makes the MLP-RAEKF's sideslip sigma honest with
-                     real tires (docs/estimator.md)
+  --stiffness-uncertainty S  relative one-sigma of the axle cornering stiffnesses, counted in
+                     the prediction and the ay update (default: 0, left out): the tire model's
+                     error, which no adaptation sees; 0.05 makes the MLP-RAEKF's sideslip
+                     sigma honest with real tires (docs/estimator.md)
   --lowest-friction MU  the lowest road friction allowed for: the linear tire's error at the
                      grip each axle uses against MU g joins the stiffness uncertainty (default:
                      0, left out; docs/estimator.md)
