@@ -39,7 +39,8 @@ using MlpRaukf = Ukf<T, model::SingleTrackModel, MaximumLikelihood>;  // techniq
       const FilterT<ScalarT, model::SingleTrackModel, AdaptT>::Measurement&);
 #define VSE_ESTIMATOR_EXTERN_STEP(FilterT, ScalarT, AdaptT) \
   extern VSE_ESTIMATOR_STEP(FilterT, ScalarT, AdaptT)
-// The twelve, declared here; firmware/CMakeLists.txt defines each in its own file.
+// The twelve, declared here. firmware/CMakeLists.txt reads this list (one X(...) per line, as
+// below) and defines each in its own file.
 #define VSE_ESTIMATOR_FOR_EACH_INSTANCE(X) \
   X(Ekf, float, FixedNoise)                \
   X(Ekf, float, CovarianceMatching)        \
