@@ -72,6 +72,9 @@ enabled = yes
 
 # The cornering stiffnesses above are scaled from another car, not measured: counted as known to
 # 10 % (docs/real-data.md). Without it the filters' sideslip sigma leaves out the tire model's
-# error, which the innovations do not show (docs/results-commentary.md).
+# error, which the innovations do not show (docs/results-commentary.md). A road car meets wet
+# roads: the filters allow for one as slippery as 0.4, so that the sigma stays honest near the
+# grip limit there (errs on the safe side on a dry road).
 [filter]
 stiffness_uncertainty = 0.1
+lowest_friction = 0.4

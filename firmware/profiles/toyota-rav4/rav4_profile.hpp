@@ -107,7 +107,7 @@ inline constexpr vse::estimator::TunableOptions kTunables{
     .q0 = std::nullopt,
     .r0 = std::nullopt,
     .stiffness_uncertainty = 0.1,
-    .lowest_friction = std::nullopt,
+    .lowest_friction = 0.4,
 };
 
 inline constexpr vse::app::ProfileSettings kSettings{kPlausibility, kOffsets, kVehicle,
