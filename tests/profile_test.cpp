@@ -253,10 +253,10 @@ TEST(VehicleProfile, TheFilterSectionCarriesTheTunables) {
   EXPECT_EQ(c.q0, defaults.q0);
   EXPECT_EQ(c.r0, defaults.r0);
   EXPECT_EQ(c.stiffness_uncertainty, 0.1) << "the RAV4's stiffnesses are scaled, not measured";
-  EXPECT_EQ(c.lowest_friction, defaults.lowest_friction);
+  EXPECT_EQ(c.lowest_friction, 0.4) << "a road car meets wet roads";
 
   std::string text = readFile(kRav4Profile);
-  const std::string section = "[filter]\nstiffness_uncertainty = 0.1\n";
+  const std::string section = "[filter]\nstiffness_uncertainty = 0.1\nlowest_friction = 0.4\n";
   const auto at = text.find(section);
   ASSERT_NE(at, std::string::npos);
   text.replace(at, section.size(),
@@ -365,7 +365,7 @@ INSTANTIATE_TEST_SUITE_P(
                        "stiffness_uncertainty = 5%",
                        "[filter]: stiffness_uncertainty '5%': expected a fraction from 0 to 1"},
         ProfileMistake{
-            "bad lowest friction", "stiffness_uncertainty = 0.1", "lowest_friction = -0.4",
+            "bad lowest friction", "lowest_friction = 0.4", "lowest_friction = -0.4",
             "[filter]: lowest_friction '-0.4': expected a road friction from 0 (off) to 2"},
         ProfileMistake{"bad input noise", "stiffness_uncertainty = 0.1", "input_noise = 0.1",
                        "input_noise '0.1': expected SD_DELTA,SD_AX, two numbers >= 0"},

@@ -29,6 +29,23 @@ stop() {
   echo "process $1 did not end on SIG${2:-INT}" >&2
   return 1
 }
+# Starts candump recording vcan0 through FILTER (e.g. 200:700) into FILE, with a 1 MiB receive
+# queue, and returns once it records: until then it sends a probe frame (id 0x20F, no vse
+# message; the decoders skip it) every 0.1 s, for at most 10 s. Started blind, a user-mode kernel
+# short of CPU once began recording after the firmware's first frame, and one VSE_VELOCITY of
+# 6,202 was missing from the bus log.
+start_recorder() {
+  local file=$1 filter=$2
+  stdbuf -oL candump -r 1048576 -L "vcan0,$filter" > "$file" &
+  PIDS+=($!)
+  for _ in $(seq 100); do
+    cansend vcan0 20F#00
+    sleep 0.1
+    if grep -q ' 20F#00' "$file"; then return 0; fi
+  done
+  echo "candump did not start recording within 10 s" >&2
+  return 1
+}
 finish() {
   if [ "$failures" -ne 0 ]; then echo "$failures check(s) failed"; exit 1; fi
   echo "all checks passed"

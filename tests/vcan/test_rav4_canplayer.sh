@@ -11,8 +11,7 @@ LOG="$ROOT/tests/data/rav4/bus0.candump.log"
 
 "$FIRMWARE" --profile "$PROFILE" --replay "$LOG" --output /dev/null 2> "$WORK/offline.txt"
 # candump's queue and drain as in test_replay_equivalence.sh: every estimate frame is counted.
-candump -r 1048576 -L vcan0,200:7F0 > "$WORK/live.log" &
-PIDS+=($!)
+start_recorder "$WORK/live.log" 200:7F0
 "$FIRMWARE" --interface vcan0 --profile "$PROFILE" --all-ids 2> "$WORK/firmware.txt" &
 fw=$!
 PIDS+=($fw)

@@ -11,8 +11,7 @@ source "$(dirname "$0")/common.sh"
 
 # A 1 MiB receive queue, and time to drain it before candump is stopped: on a slow host,
 # user-mode Linux once ran candump late enough to lose 7 of 6,003 estimate frames.
-candump -r 1048576 -L vcan0,200:700 > "$WORK/live.log" &
-PIDS+=($!)
+start_recorder "$WORK/live.log" 200:700
 "$FIRMWARE" --interface vcan0 --step-on imu 2> "$WORK/firmware.txt" &
 fw=$!
 PIDS+=($fw)
