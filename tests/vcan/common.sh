@@ -31,9 +31,9 @@ stop() {
 }
 # Starts candump recording vcan0 through FILTER (e.g. 200:700) into FILE, with a 1 MiB receive
 # queue, and returns once it records: until then it sends a probe frame (id 0x20F, no vse
-# message; the decoders skip it) every 0.1 s, for at most 10 s. Started blind, a user-mode kernel
-# short of CPU once began recording after the firmware's first frame, and one VSE_VELOCITY of
-# 6,202 was missing from the bus log.
+# message; the decoders skip it) every 0.1 s, for at most 10 s. Started blind, candump once
+# missed one VSE_VELOCITY of 6,202 under a user-mode kernel short of CPU, most likely the first:
+# it began recording after the firmware's first frame.
 start_recorder() {
   local file=$1 filter=$2
   stdbuf -oL candump -r 1048576 -L "vcan0,$filter" > "$file" &
