@@ -160,7 +160,7 @@ add_test(NAME eval_regression_subset
 add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp
                                   firmware_fuzz_test.cpp input_decoder_test.cpp
                                   sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp
-                                  compiled_profile_test.cpp)
+                                  compiled_profile_test.cpp text_input_fuzz_test.cpp)
 target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common
                                                       ${PROJECT_SOURCE_DIR}/firmware/profiles)
 target_compile_definitions(vse_firmware_tests PRIVATE VSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

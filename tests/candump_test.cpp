@@ -51,6 +51,31 @@ TEST(Candump, RejectsWhatIsNotAClassicFrame) {
   }
 }
 
+// Found by TextInputFuzz: a time beyond 2^63 - 1 ns overflowed the nanosecond count (undefined
+// behaviour; the replay then saw a negative time).
+TEST(Candump, RefusesATimeThatDoesNotFitInNanoseconds) {
+  CandumpRecord r;
+  ASSERT_EQ(parseCandumpLine("(9223372036.854775) vcan0 123#00", r), CandumpParse::kOk);
+  EXPECT_EQ(r.timestamp_ns, 9'223'372'036'854'775'000LL);
+  EXPECT_EQ(parseCandumpLine("(9223372036.854776) vcan0 123#00", r), CandumpParse::kMalformed);
+  EXPECT_EQ(parseCandumpLine("(17000000000.060000) vcan0 123#00", r), CandumpParse::kMalformed);
+  EXPECT_EQ(parseCandumpLine("(99999999999.0) vcan0 123#00", r), CandumpParse::kMalformed);
+}
+
+// Also found by it: an interface name with a NUL or a control character was accepted, and a
+// line written back from it lost the name. Linux names are at most 15 visible characters.
+TEST(Candump, RefusesAnInterfaceNameLinuxWouldNot) {
+  CandumpRecord r;
+  EXPECT_EQ(parseCandumpLine("(1.0) can-fd_1.x 123#00", r), CandumpParse::kOk);
+  EXPECT_EQ(parseCandumpLine(std::string_view("(1.0) \0vcan0 123#00", 20), r),
+            CandumpParse::kMalformed);
+  EXPECT_EQ(parseCandumpLine("(1.0) vc\x7f"
+                             "0 123#00",
+                             r),
+            CandumpParse::kMalformed);
+  EXPECT_EQ(parseCandumpLine("(1.0) a_name_of_16_chars 123#00", r), CandumpParse::kMalformed);
+}
+
 TEST(Candump, FormattedLinesParseBackToTheSameFrame) {
   vse::hal::CanFrame frames[4];
   frames[0].id = 0x100;

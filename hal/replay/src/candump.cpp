@@ -1,6 +1,7 @@
 #include "vse/hal/candump.hpp"
 
 #include <cstdio>
+#include <limits>
 
 namespace vse::hal {
 namespace {
@@ -24,6 +25,15 @@ bool parseHex(std::string_view s, std::uint32_t& out) {
   return true;
 }
 
+// A Linux interface name: at most IFNAMSIZ - 1 (15) visible ASCII characters.
+bool isInterfaceName(std::string_view s) {
+  if (s.empty() || s.size() > 15) return false;
+  for (char c : s) {
+    if (c <= ' ' || c > '~') return false;
+  }
+  return true;
+}
+
 // "1436509052.249713" -> ns, digits only (no locale, no floating point).
 bool parseTimestamp(std::string_view s, std::int64_t& ns) {
   const std::size_t dot = s.find('.');
@@ -42,6 +52,8 @@ bool parseTimestamp(std::string_view s, std::int64_t& ns) {
     frac = frac * 10 + (c - '0');
   }
   for (std::size_t i = f.size(); i < 9; ++i) frac *= 10;
+  // Beyond 2^63 - 1 ns (the year 2262) the time does not fit: a damaged line, not a time.
+  if (sec > (std::numeric_limits<std::int64_t>::max() - frac) / 1'000'000'000) return false;
   ns = sec * 1'000'000'000 + frac;
   return true;
 }
@@ -67,6 +79,7 @@ CandumpParse parseCandumpLine(std::string_view line, CandumpRecord& out) {
   const std::size_t space = rest.find(' ');
   if (space == 0 || space == std::string_view::npos) return CandumpParse::kMalformed;
   r.interface = rest.substr(0, space);
+  if (!isInterfaceName(r.interface)) return CandumpParse::kMalformed;
   const std::string_view frame = rest.substr(space + 1);
   const std::size_t hash = frame.find('#');
   if (hash == std::string_view::npos) return CandumpParse::kMalformed;
