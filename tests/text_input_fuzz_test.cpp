@@ -1,10 +1,10 @@
 // Mutation fuzzing of every parser of text a user hands vse: a car's DBC, a vehicle profile, a
-// vehicle file, a sensor log and candump lines. Each seed (a file the project ships) is mutated
-// many times by a seeded generator (bytes replaced, spans deleted or repeated, tokens that
-// parsers trip on inserted, the text cut short) and parsed. The parser must return; a refusal
-// must say what and where; what it accepts must be well-formed (a DBC's signals decode without
-// leaving the frame's 8 bytes, a sensor log's times increase, a frame fits its 8 bytes). Under
-// the sanitize preset ASan and UBSan watch every parse.
+// vehicle file, a sensor log, a manoeuvre profile, candump lines and the tunables' values. Each
+// seed (a file the project ships) is mutated many times by a seeded generator (bytes replaced,
+// spans deleted or repeated, tokens that parsers trip on inserted, the text cut short) and parsed.
+// The parser must return; a refusal must say what and where; what it accepts must be well-formed (a
+// DBC's signals decode without leaving the frame's 8 bytes, a sensor log's times increase, a frame
+// fits its 8 bytes). Under the sanitize preset ASan and UBSan watch every parse.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,8 +15,10 @@
 #include <string>
 #include <string_view>
 
+#include "maneuver.hpp"
 #include "sensor_log.hpp"
 #include "vse/can/codec.hpp"
+#include "vse/estimator/tunable_options.hpp"
 #include "vse/hal/candump.hpp"
 #include "vse/model/vehicle_file.hpp"
 #include "vse/profile/dbc_file.hpp"
@@ -243,6 +245,73 @@ TEST(TextInputFuzz, SensorLogParserRefusesWithALineOrAcceptsIncreasingTimes) {
   }
   std::printf("log: %d refused, %d accepted\n", refused, accepted);
   EXPECT_GT(refused, 1000);
+  EXPECT_GT(accepted, 1000);
+}
+
+TEST(TextInputFuzz, ManoeuvreProfileParserRefusesWithALineOrGivesFiniteInputs) {
+  const std::string seed =
+      "t,delta,ax\n# a step steer with braking\n0,0,0\n1,0,0.5\n1.2,0.02,0\n4,0.02,-2\n"
+      "6,0.0,-0.5\n8.5,-0.01,0\n10,0,0\n";
+  Mutator mutator(19);
+  int refused = 0, accepted = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const std::string mutant = mutator.mutate(seed);
+    vse::tools::Maneuver m;
+    std::string error;
+    if (vse::tools::Maneuver::fromCsv(mutant, m, error)) {
+      ++accepted;
+      for (double t : {-1.0, 0.0, 0.7, 1.1, 3.0, 9.99, 10.0, 1e3}) {
+        const vse::tools::DriverInput u = m.at(t);
+        ASSERT_TRUE(std::isfinite(u.delta) && std::isfinite(u.ax)) << "t " << t << " in\n"
+                                                                   << mutant;
+      }
+    } else {
+      ++refused;
+      EXPECT_FALSE(error.empty());
+    }
+  }
+  std::printf("manoeuvre: %d refused, %d accepted\n", refused, accepted);
+  EXPECT_GT(refused, 1000);
+  EXPECT_GT(accepted, 1000);
+}
+
+// The tunables' values, from a command line or a profile's [filter]: a refused value changes
+// nothing and names what the option takes; an accepted one gives the filter values in range.
+TEST(TextInputFuzz, TunableValuesAreRefusedWithTheirFormOrAppliedInRange) {
+  const std::pair<std::string_view, std::string> seeds[] = {
+      {"--adapt-noise", "both"},     {"--input-noise", "0.0001,0.1"},
+      {"--q-form", "diagonal"},      {"--q0", "0.0001,1e-05,1e-05,25000,25000"},
+      {"--r0", "0.0025,1e-05,0.01"}, {"--stiffness-uncertainty", "0.05"},
+      {"--lowest-friction", "0.4"}};
+  Mutator mutator(23);
+  int refused = 0, accepted = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const auto& [option, value] = seeds[static_cast<std::size_t>(i) % std::size(seeds)];
+    const std::string mutant = mutator.mutate(value);
+    vse::estimator::TunableOptions o;
+    if (const char* form = o.parse(option, mutant)) {
+      ++refused;
+      EXPECT_NE(std::string_view(form), "") << option;
+      vse::estimator::FilterConfig untouched, c;
+      o.applyTo(c);
+      EXPECT_EQ(c.input_noise, untouched.input_noise) << option << " " << mutant;
+      EXPECT_EQ(c.q0, untouched.q0) << option << " " << mutant;
+      EXPECT_EQ(c.r0, untouched.r0) << option << " " << mutant;
+      EXPECT_EQ(c.stiffness_uncertainty, untouched.stiffness_uncertainty);
+      EXPECT_EQ(c.lowest_friction, untouched.lowest_friction);
+    } else {
+      ++accepted;
+      vse::estimator::FilterConfig c;
+      o.applyTo(c);
+      for (double x : c.input_noise) EXPECT_TRUE(std::isfinite(x) && x >= 0.0) << mutant;
+      for (double x : c.q0) EXPECT_TRUE(std::isfinite(x) && x >= 0.0) << mutant;
+      for (double x : c.r0) EXPECT_TRUE(std::isfinite(x) && x > 0.0) << mutant;
+      EXPECT_TRUE(c.stiffness_uncertainty >= 0.0 && c.stiffness_uncertainty <= 1.0) << mutant;
+      EXPECT_TRUE(c.lowest_friction >= 0.0 && c.lowest_friction <= 2.0) << mutant;
+    }
+  }
+  std::printf("tunables: %d refused, %d accepted\n", refused, accepted);
+  EXPECT_GT(refused, 2000);
   EXPECT_GT(accepted, 1000);
 }
 
