@@ -160,7 +160,8 @@ add_test(NAME eval_regression_subset
 add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_loop_test.cpp
                                   firmware_fuzz_test.cpp input_decoder_test.cpp
                                   sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp
-                                  compiled_profile_test.cpp text_input_fuzz_test.cpp)
+                                  compiled_profile_test.cpp text_input_fuzz_test.cpp
+                                  replay_bus_test.cpp)
 target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common
                                                       ${PROJECT_SOURCE_DIR}/firmware/profiles)
 target_compile_definitions(vse_firmware_tests PRIVATE VSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -219,6 +220,19 @@ firmware_rejects(bad_q_form "--q-form upper" "--q-form must be")
 firmware_rejects(bad_stiffness_uncertainty "--stiffness-uncertainty 2" "--stiffness-uncertainty must be")
 firmware_rejects(bad_lowest_friction "--lowest-friction 3" "--lowest-friction must be")
 firmware_rejects(bad_r0 "--r0 0.0025,0,0.01" "--r0 must be")
+# A replayed log's damaged time: a lone frame far from both neighbours is skipped and reported
+# (tests/data/damaged_time.candump, line 150 set to 9e9 s); two recordings two days apart in one
+# log are refused with the line, where a periodic loop would run a cycle for every 10 ms between.
+add_test(NAME firmware_replay_skips_a_damaged_time
+  COMMAND ${firmware} --replay ${CMAKE_CURRENT_SOURCE_DIR}/data/damaged_time.candump --step-on imu
+    --output /dev/null)
+set_tests_properties(firmware_replay_skips_a_damaged_time PROPERTIES
+  PASS_REGULAR_EXPRESSION "damaged_time.candump: 1 frames skipped \\(time out of sequence\\), first line 150")
+add_test(NAME firmware_replay_refuses_two_recordings
+  COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}" -DPROGRAM=$<TARGET_FILE:vse-firmware>
+    "-DARGS=--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/two_recordings.candump"
+    "-DEXPECT=two_recordings.candump:16: 48 h after the frame before it"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 firmware_rejects(bad_q0 "--q0 1,1,1,1,-1" "--q0 must be")
 option_matters(firmware_stiffness_uncertainty_reaches_the_filter $<TARGET_FILE:vse-firmware> "--replay ${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump --step-on imu" candump
   --stiffness-uncertainty 0 0.05 "stiffness_uncertainty=@VALUE@")

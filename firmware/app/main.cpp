@@ -312,6 +312,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "vse-firmware: %s: %zu lines skipped (not classic candump), first %zu\n",
                    o.replay.c_str(), report.malformed_lines, report.first_bad_line);
     }
+    if (report.out_of_sequence > 0) {
+      std::fprintf(stderr,
+                   "vse-firmware: %s: %zu frames skipped (time out of sequence), first line %zu\n",
+                   o.replay.c_str(), report.out_of_sequence, report.first_out_of_sequence_line);
+    }
     std::FILE* out = o.output == "-" ? stdout : std::fopen(o.output.c_str(), "w");
     if (out == nullptr) return fail(o.output + ": " + std::strerror(errno));
     bus.setOutput(out, o.interface);

@@ -2,6 +2,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
+#include <utility>
 
 namespace vse::hal {
 
@@ -17,6 +19,7 @@ bool ReplayBus::open(const std::string& path, const std::string& interface,
   next_ = 0;
   char line[512];
   std::size_t lineno = 0;
+  std::vector<std::size_t> linenos;  // of each frame, for the report
   while (std::fgets(line, sizeof line, f) != nullptr) {
     ++lineno;
     CandumpRecord r;
@@ -32,11 +35,46 @@ bool ReplayBus::open(const std::string& path, const std::string& interface,
       continue;
     }
     frames_.push_back({r.frame, r.timestamp_ns});
+    linenos.push_back(lineno);
   }
   std::fclose(f);
+  dropOutOfSequence(linenos, report);
+  for (std::size_t i = 1; i < frames_.size(); ++i) {
+    const std::int64_t gap = frames_[i].timestamp_ns - frames_[i - 1].timestamp_ns;
+    if (gap > kReplayMaxGapNs) {
+      error = path + ":" + std::to_string(linenos[i]) + ": " +
+              std::to_string(gap / 3'600'000'000'000) +
+              " h after the frame before it: not one recording (split the log there)";
+      frames_.clear();
+      return false;
+    }
+  }
   report.frames = frames_.size();
   if (!frames_.empty()) clock_.set(frames_.front().timestamp_ns);
   return true;
+}
+
+void ReplayBus::dropOutOfSequence(const std::vector<std::size_t>& linenos,
+                                  ReplayLoadReport& report) {
+  const std::size_t n = frames_.size();
+  if (n < 2) return;
+  auto far = [this](std::size_t a, std::size_t b) {
+    const std::int64_t d = frames_[a].timestamp_ns - frames_[b].timestamp_ns;
+    return d > kReplayOutlierNs || d < -kReplayOutlierNs;
+  };
+  std::vector<RxFrame> kept;
+  kept.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool before = i == 0 || far(i, i - 1);
+    const bool after = i + 1 == n || far(i, i + 1);
+    if (before && after) {
+      ++report.out_of_sequence;
+      if (report.first_out_of_sequence_line == 0) report.first_out_of_sequence_line = linenos[i];
+      continue;
+    }
+    kept.push_back(frames_[i]);
+  }
+  frames_ = std::move(kept);
 }
 
 SendResult ReplayBus::send(const CanFrame& f) {

@@ -33,14 +33,27 @@ struct ReplayLoadReport {
   std::size_t skipped_other_interface = 0;
   std::size_t malformed_lines = 0;  // also counts CAN FD lines
   std::size_t first_bad_line = 0;   // 1-based, 0 if none
+  // Frames whose time is more than kReplayOutlierNs from both neighbours' (a damaged time: it
+  // would hold back every later frame, or have the loop run through the years it claims).
+  std::size_t out_of_sequence = 0;
+  std::size_t first_out_of_sequence_line = 0;
 };
+
+// A lone frame this far from both neighbours (the first and the last frame: from their one
+// neighbour) is refused; a gap this long between two frames that agree with their neighbours is
+// a pause in the recording and is replayed.
+inline constexpr std::int64_t kReplayOutlierNs = 60'000'000'000;
+// A longer gap is refused with the whole log: a periodic loop would run a cycle for every 10 ms
+// of it. Split such a log at the gap.
+inline constexpr std::int64_t kReplayMaxGapNs = 86'400'000'000'000;
 
 class ReplayBus {
  public:
   explicit ReplayBus(ReplayClock& clock) : clock_(clock) {}
 
   // Reads the whole log (frames of `interface` only, or all if it is empty) and sets the clock
-  // to the first frame's time. False (with `error`) if the file cannot be read.
+  // to the first frame's time. False (with `error`) if the file cannot be read, or if two frames
+  // are more than kReplayMaxGapNs apart.
   bool open(const std::string& path, const std::string& interface, ReplayLoadReport& report,
             std::string& error);
   // Where sent frames go (candump format, stamped with the virtual clock), and the interface
@@ -67,6 +80,8 @@ class ReplayBus {
   }
 
  private:
+  void dropOutOfSequence(const std::vector<std::size_t>& linenos, ReplayLoadReport& report);
+
   ReplayClock& clock_;
   std::vector<RxFrame> frames_;
   std::size_t next_ = 0;
