@@ -1,8 +1,8 @@
 // The replay backend's loading of a candump log: lines that are not frames are skipped and
 // counted, a lone frame with a damaged time is skipped and counted, a pause in the recording is
 // replayed, and a log with a gap of more than a day is refused with the line. A damaged time
-// (found with the text-input fuzz test's mutants) had held back every later frame, or had the
-// periodic loop run a cycle for every 10 ms of the years it claimed.
+// had held back every later frame, or had the periodic loop run a cycle for every 10 ms of the
+// years it claimed (docs/firmware.md, "The replay backend").
 #include <gtest/gtest.h>
 
 #include <cstdint>
