@@ -1,12 +1,14 @@
 // Mutation fuzzing of every parser of text a user hands vse: a car's DBC, a vehicle profile, a
-// vehicle file, a sensor log, a manoeuvre profile, candump lines and the tunables' values. Each
-// seed (a file the project ships) is mutated many times by a seeded generator (bytes replaced,
-// spans deleted or repeated, tokens that parsers trip on inserted, the text cut short) and parsed.
-// The parser must return; a refusal must say what and where; what it accepts must be well-formed (a
-// DBC's signals decode without leaving the frame's 8 bytes, a sensor log's times increase, a frame
-// fits its 8 bytes). Under the sanitize preset ASan and UBSan watch every parse.
+// vehicle file, a sensor log, a manoeuvre profile, candump lines and logs, and the tunables'
+// values. Each seed (a file the project ships) is mutated many times by a seeded generator
+// (bytes replaced, spans deleted or repeated, tokens that parsers trip on inserted, the text cut
+// short) and parsed. The parser must return; a refusal must say what and where; what it accepts
+// must be well-formed (a DBC's signals decode without leaving the frame's 8 bytes, a sensor log's
+// times increase, a frame fits its 8 bytes). Under the sanitize preset ASan and UBSan watch every
+// parse.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -20,6 +22,7 @@
 #include "vse/can/codec.hpp"
 #include "vse/estimator/tunable_options.hpp"
 #include "vse/hal/candump.hpp"
+#include "vse/hal/replay_bus.hpp"
 #include "vse/model/vehicle_file.hpp"
 #include "vse/profile/dbc_file.hpp"
 #include "vse/profile/vehicle_profile.hpp"
@@ -313,6 +316,48 @@ TEST(TextInputFuzz, TunableValuesAreRefusedWithTheirFormOrAppliedInRange) {
   std::printf("tunables: %d refused, %d accepted\n", refused, accepted);
   EXPECT_GT(refused, 2000);
   EXPECT_GT(accepted, 1000);
+}
+
+TEST(TextInputFuzz, ReplayLoaderDeliversEveryFrameItLoadsWithNoGapBeyondADay) {
+  const std::string seed = head(readFile(kRoot + "/tests/data/dlc_8s.candump"), 200);
+  ASSERT_FALSE(seed.empty());
+  const std::string path = ::testing::TempDir() + "fuzz_replay.candump";
+  Mutator mutator(29);
+  int refused = 0, loaded = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const std::string mutant = mutator.mutate(seed);
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(mutant.data(), 1, mutant.size(), f);
+    std::fclose(f);
+    vse::hal::ReplayClock clock;
+    vse::hal::ReplayBus bus(clock);
+    vse::hal::ReplayLoadReport report;
+    std::string error;
+    if (!bus.open(path, "", report, error)) {
+      ++refused;
+      EXPECT_EQ(error.rfind(path + ":", 0), 0u) << error;
+      continue;
+    }
+    ++loaded;
+    // Every frame is delivered, none more than a day after the one before it.
+    vse::hal::RxFrame frames[8];
+    std::size_t delivered = 0;
+    std::int64_t last = clock.now();
+    while (!bus.endOfInput()) {
+      clock.sleepUntil(bus.nextFrameTime());
+      const std::size_t n = bus.receive(frames);
+      ASSERT_GT(n, 0u);
+      for (std::size_t k = 0; k < n; ++k) {
+        EXPECT_LE(frames[k].timestamp_ns - last, vse::hal::kReplayMaxGapNs);
+        last = std::max(last, frames[k].timestamp_ns);
+      }
+      delivered += n;
+    }
+    EXPECT_EQ(delivered, report.frames);
+  }
+  std::printf("replay: %d refused, %d loaded\n", refused, loaded);
+  EXPECT_GT(loaded, 500);
 }
 
 TEST(TextInputFuzz, CandumpLineParserClassifiesEveryLineAndFramesFitEightBytes) {
