@@ -61,6 +61,11 @@ endforeach()
 set(estimate vse-estimate)
 add_test(NAME cli_help COMMAND ${estimate} --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: vse-estimate")
+# A log with a 5 s gap (tests/data/gap.csv): the filter steps once a row, so it says so.
+add_test(NAME cli_irregular_log_is_named
+  COMMAND ${estimate} ${CMAKE_CURRENT_SOURCE_DIR}/data/gap.csv --output /dev/null --quiet)
+set_tests_properties(cli_irregular_log_is_named PROPERTIES
+  PASS_REGULAR_EXPRESSION "warning: rows 30 and 31 are 5.01 s apart, but the filter steps 0.112041 s a row")
 add_test(NAME cli_unknown_option COMMAND ${estimate} --frobnicate)
 set_tests_properties(cli_unknown_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_filter COMMAND ${estimate} --filter kalman ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)

@@ -35,6 +35,25 @@ inline double meanPeriod(const SensorLog& log) {
   return (log.rows.back().t - log.rows.front().t) / static_cast<double>(log.rows.size() - 1);
 }
 
+// The log's largest departure from a step of dt between two consecutive rows: the filters step
+// once a row at dt, so a log whose rows are not about dt apart (a gap in the recording, a damaged
+// time, another rate) is estimated on the wrong clock. `row` is the 0-based row after the
+// interval; ratio 1 for a log whose intervals are all dt.
+struct SamplingDeparture {
+  double ratio = 1.0;     // the interval over dt, or dt over it if that is larger
+  double interval = 0.0;  // s
+  std::size_t row = 0;
+};
+inline SamplingDeparture largestSamplingDeparture(const SensorLog& log, double dt) {
+  SamplingDeparture worst;
+  for (std::size_t k = 1; k < log.rows.size(); ++k) {
+    const double interval = log.rows[k].t - log.rows[k - 1].t;
+    const double ratio = interval > dt ? interval / dt : dt / interval;
+    if (ratio > worst.ratio) worst = {ratio, interval, k};
+  }
+  return worst;
+}
+
 // The configured x0 with Vx replaced by the log's first Vx sample, if it has one.
 inline estimator::FilterConfig withInitialSpeed(estimator::FilterConfig config,
                                                 const SensorLog& log) {

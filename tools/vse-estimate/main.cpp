@@ -64,7 +64,8 @@ Options:
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
-  --dt SECONDS       step period (default: the log's mean sample period)
+  --dt SECONDS       step period, one step a row (default: the log's mean sample period; a
+                     warning names two rows much further apart or closer than that)
   --noise-columns    append the Q and R diagonals to every row (what the adaptation did)
   --quiet            no summary on standard error
   --help             this text
@@ -269,6 +270,14 @@ int main(int argc, char** argv) {
   if (!(dt > 0.0)) return fail("cannot infer the step period from one row: give --dt");
   config.dt = dt;
   config = vse::tools::withInitialSpeed(config, log);
+  // Jitter of a few per cent is a logger's; a factor of 1.5 is another clock.
+  const vse::tools::SamplingDeparture worst = vse::tools::largestSamplingDeparture(log, dt);
+  if (worst.ratio > 1.5) {
+    std::fprintf(stderr,
+                 "vse-estimate: warning: rows %zu and %zu are %.6g s apart, but the filter steps "
+                 "%.6g s a row: resample the log, or give --dt\n",
+                 worst.row, worst.row + 1, worst.interval, dt);
+  }
 
   const auto rows = vse::tools::runTechnique(o.technique, o.single_precision, log, config);
 
