@@ -28,84 +28,79 @@ std::string writeLog(const std::string& name, const std::string& text) {
   return path;
 }
 
-// The times, ms, of the frames the bus delivers when the clock runs to the end.
-std::vector<std::int64_t> deliveredMs(ReplayBus& bus, ReplayClock& clock) {
-  std::vector<std::int64_t> times;
-  RxFrame frames[4];
-  while (!bus.endOfInput()) {
-    clock.sleepUntil(bus.nextFrameTime());
-    const std::size_t n = bus.receive(frames);
-    for (std::size_t i = 0; i < n; ++i) times.push_back(frames[i].timestamp_ns / 1'000'000);
+// One log loaded into a replay bus.
+class ReplayLoad : public ::testing::Test {
+ protected:
+  bool load(const std::string& name, const std::string& text) {
+    path = writeLog(name, text);
+    return bus.open(path, "", report, error);
   }
-  return times;
-}
+  // The times, ms, of the frames the bus delivers when the clock runs to the end.
+  std::vector<std::int64_t> deliveredMs() {
+    std::vector<std::int64_t> times;
+    RxFrame frames[4];
+    while (!bus.endOfInput()) {
+      clock.sleepUntil(bus.nextFrameTime());
+      const std::size_t n = bus.receive(frames);
+      for (std::size_t i = 0; i < n; ++i) times.push_back(frames[i].timestamp_ns / 1'000'000);
+    }
+    return times;
+  }
 
-TEST(ReplayBus, SkipsAndCountsALoneFrameWithADamagedTime) {
-  const std::string path = writeLog("damaged_time.log",
-                                    "(1000.000) vcan0 101#00\n"
-                                    "(1000.010) vcan0 101#00\n"
-                                    "(9000000000.020) vcan0 101#00\n"  // line 3: damaged
-                                    "(1000.030) vcan0 101#00\n"
-                                    "(1000.040) vcan0 101#00\n");
   ReplayClock clock;
-  ReplayBus bus(clock);
+  ReplayBus bus{clock};
   ReplayLoadReport report;
   std::string error;
-  ASSERT_TRUE(bus.open(path, "", report, error)) << error;
+  std::string path;
+};
+
+TEST_F(ReplayLoad, SkipsAndCountsALoneFrameWithADamagedTime) {
+  ASSERT_TRUE(load("damaged_time.log",
+                   "(1000.000) vcan0 101#00\n"
+                   "(1000.010) vcan0 101#00\n"
+                   "(9000000000.020) vcan0 101#00\n"  // line 3: damaged
+                   "(1000.030) vcan0 101#00\n"
+                   "(1000.040) vcan0 101#00\n"))
+      << error;
   EXPECT_EQ(report.frames, 4u);
   EXPECT_EQ(report.out_of_sequence, 1u);
   EXPECT_EQ(report.first_out_of_sequence_line, 3u);
-  EXPECT_EQ(deliveredMs(bus, clock),
-            (std::vector<std::int64_t>{1'000'000, 1'000'010, 1'000'030, 1'000'040}));
+  EXPECT_EQ(deliveredMs(), (std::vector<std::int64_t>{1'000'000, 1'000'010, 1'000'030, 1'000'040}));
 }
 
-TEST(ReplayBus, SkipsADamagedFirstOrLastFrame) {
-  const std::string path = writeLog("damaged_ends.log",
-                                    "(5.000) vcan0 101#00\n"  // 995 s before the rest
-                                    "(1000.000) vcan0 101#00\n"
-                                    "(1000.010) vcan0 101#00\n"
-                                    "(1000.020) vcan0 101#00\n"
-                                    "(8000000000.000) vcan0 101#00\n");
-  ReplayClock clock;
-  ReplayBus bus(clock);
-  ReplayLoadReport report;
-  std::string error;
-  ASSERT_TRUE(bus.open(path, "", report, error)) << error;
+TEST_F(ReplayLoad, SkipsADamagedFirstOrLastFrame) {
+  ASSERT_TRUE(load("damaged_ends.log",
+                   "(5.000) vcan0 101#00\n"  // 995 s before the rest
+                   "(1000.000) vcan0 101#00\n"
+                   "(1000.010) vcan0 101#00\n"
+                   "(1000.020) vcan0 101#00\n"
+                   "(8000000000.000) vcan0 101#00\n"))
+      << error;
   EXPECT_EQ(report.out_of_sequence, 2u);
   EXPECT_EQ(report.first_out_of_sequence_line, 1u);
   EXPECT_EQ(clock.now(), 1'000'000'000'000) << "the clock starts at the first frame kept";
-  EXPECT_EQ(deliveredMs(bus, clock), (std::vector<std::int64_t>{1'000'000, 1'000'010, 1'000'020}));
+  EXPECT_EQ(deliveredMs(), (std::vector<std::int64_t>{1'000'000, 1'000'010, 1'000'020}));
 }
 
-TEST(ReplayBus, ReplaysAPauseInTheRecording) {
+TEST_F(ReplayLoad, ReplaysAPauseInTheRecording) {
   // Two stretches 20 minutes apart (say a stop with the logger left on): every frame is kept.
-  const std::string path = writeLog("pause.log",
-                                    "(1000.000) vcan0 101#00\n"
-                                    "(1000.010) vcan0 101#00\n"
-                                    "(2200.000) vcan0 101#00\n"
-                                    "(2200.010) vcan0 101#00\n");
-  ReplayClock clock;
-  ReplayBus bus(clock);
-  ReplayLoadReport report;
-  std::string error;
-  ASSERT_TRUE(bus.open(path, "", report, error)) << error;
+  ASSERT_TRUE(load("pause.log",
+                   "(1000.000) vcan0 101#00\n"
+                   "(1000.010) vcan0 101#00\n"
+                   "(2200.000) vcan0 101#00\n"
+                   "(2200.010) vcan0 101#00\n"))
+      << error;
   EXPECT_EQ(report.frames, 4u);
   EXPECT_EQ(report.out_of_sequence, 0u);
-  EXPECT_EQ(deliveredMs(bus, clock),
-            (std::vector<std::int64_t>{1'000'000, 1'000'010, 2'200'000, 2'200'010}));
+  EXPECT_EQ(deliveredMs(), (std::vector<std::int64_t>{1'000'000, 1'000'010, 2'200'000, 2'200'010}));
 }
 
-TEST(ReplayBus, RefusesALogWithAGapOfMoreThanADay) {
-  const std::string path = writeLog("two_days.log",
-                                    "(1000.000) vcan0 101#00\n"
-                                    "(1000.010) vcan0 101#00\n"
-                                    "(200000.000) vcan0 101#00\n"  // line 3: 55 h later
-                                    "(200000.010) vcan0 101#00\n");
-  ReplayClock clock;
-  ReplayBus bus(clock);
-  ReplayLoadReport report;
-  std::string error;
-  EXPECT_FALSE(bus.open(path, "", report, error));
+TEST_F(ReplayLoad, RefusesALogWithAGapOfMoreThanADay) {
+  EXPECT_FALSE(load("two_days.log",
+                    "(1000.000) vcan0 101#00\n"
+                    "(1000.010) vcan0 101#00\n"
+                    "(200000.000) vcan0 101#00\n"  // line 3: 55 h later
+                    "(200000.010) vcan0 101#00\n"));
   EXPECT_EQ(error, path +
                        ":3: 55 h after the frame before it: not one recording (split the log "
                        "there)");
