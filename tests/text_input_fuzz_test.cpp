@@ -12,8 +12,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <string_view>
 
@@ -33,10 +31,9 @@ const std::string kRoot = VSE_SOURCE_DIR;
 const std::string kRav4Dir = kRoot + "/firmware/profiles/toyota-rav4";
 
 std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::string text, error;
+  EXPECT_TRUE(vse::profile::readTextFile(path, text, error)) << error;
+  return text;
 }
 
 // The first `lines` lines of a text.
