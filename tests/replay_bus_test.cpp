@@ -107,4 +107,16 @@ TEST_F(ReplayLoad, RefusesALogWithAGapOfMoreThanADay) {
   EXPECT_TRUE(bus.endOfInput());
 }
 
+// The frames beside a damaged one stay, and a gap after a skipped frame is named by its own line.
+TEST_F(ReplayLoad, KeepsTheNeighboursOfADamagedFrameAndNamesALaterGapsLine) {
+  EXPECT_FALSE(load("skip_then_gap.log",
+                    "(1000.000) vcan0 101#00\n"
+                    "(9000000000.000) vcan0 101#00\n"  // line 2: damaged, skipped
+                    "(1000.010) vcan0 101#00\n"
+                    "(200000.000) vcan0 101#00\n"  // line 4: 55 h later
+                    "(200000.010) vcan0 101#00\n"));
+  EXPECT_EQ(report.out_of_sequence, 1u) << "only line 2";
+  EXPECT_EQ(error.rfind(path + ":4: 55 h after", 0), 0u) << error;
+}
+
 }  // namespace

@@ -54,8 +54,7 @@ bool ReplayBus::open(const std::string& path, const std::string& interface,
   return true;
 }
 
-void ReplayBus::dropOutOfSequence(const std::vector<std::size_t>& linenos,
-                                  ReplayLoadReport& report) {
+void ReplayBus::dropOutOfSequence(std::vector<std::size_t>& linenos, ReplayLoadReport& report) {
   const std::size_t n = frames_.size();
   if (n < 2) return;
   auto far = [this](std::size_t a, std::size_t b) {
@@ -63,18 +62,28 @@ void ReplayBus::dropOutOfSequence(const std::vector<std::size_t>& linenos,
     return d > kReplayOutlierNs || d < -kReplayOutlierNs;
   };
   std::vector<RxFrame> kept;
+  std::vector<std::size_t> kept_lines;  // linenos stays parallel to frames_
   kept.reserve(n);
+  kept_lines.reserve(n);
+  // Frame i is the damaged one when it is far from its neighbours and they agree with each
+  // other (at an end: far from its one neighbour, which agrees with the next). A frame beside a
+  // damaged one is far from it too, but its other neighbour agrees with it, so it stays.
+  auto outlier = [&](std::size_t i) {
+    if (i == 0) return n > 2 && far(0, 1) && !far(1, 2);
+    if (i + 1 == n) return n > 2 && far(i, i - 1) && !far(i - 1, i - 2);
+    return far(i, i - 1) && far(i, i + 1) && !far(i - 1, i + 1);
+  };
   for (std::size_t i = 0; i < n; ++i) {
-    const bool before = i == 0 || far(i, i - 1);
-    const bool after = i + 1 == n || far(i, i + 1);
-    if (before && after) {
+    if (outlier(i)) {
       ++report.out_of_sequence;
       if (report.first_out_of_sequence_line == 0) report.first_out_of_sequence_line = linenos[i];
       continue;
     }
     kept.push_back(frames_[i]);
+    kept_lines.push_back(linenos[i]);
   }
   frames_ = std::move(kept);
+  linenos = std::move(kept_lines);
 }
 
 SendResult ReplayBus::send(const CanFrame& f) {

@@ -33,15 +33,16 @@ struct ReplayLoadReport {
   std::size_t skipped_other_interface = 0;
   std::size_t malformed_lines = 0;  // also counts CAN FD lines
   std::size_t first_bad_line = 0;   // 1-based, 0 if none
-  // Frames whose time is more than kReplayOutlierNs from both neighbours' (a damaged time: it
-  // would hold back every later frame, or have the loop run through the years it claims).
+  // Frames whose time is more than kReplayOutlierNs from both neighbours', which agree with each
+  // other (a damaged time: it would hold back every later frame, or have the loop run through
+  // the years it claims).
   std::size_t out_of_sequence = 0;
   std::size_t first_out_of_sequence_line = 0;
 };
 
-// A lone frame this far from both neighbours (the first and the last frame: from their one
-// neighbour) is refused; a gap this long between two frames that agree with their neighbours is
-// a pause in the recording and is replayed.
+// A lone frame this far from both neighbours, which agree with each other (the first and the
+// last frame: from their one neighbour, which agrees with the next), is refused; a gap this long
+// between two frames that agree with their neighbours is a pause in the recording and is replayed.
 inline constexpr std::int64_t kReplayOutlierNs = 60'000'000'000;
 // A longer gap is refused with the whole log: a periodic loop would run a cycle for every 10 ms
 // of it. Split such a log at the gap.
@@ -80,7 +81,8 @@ class ReplayBus {
   }
 
  private:
-  void dropOutOfSequence(const std::vector<std::size_t>& linenos, ReplayLoadReport& report);
+  // Drops the lone frames with a damaged time, and their entries in linenos.
+  void dropOutOfSequence(std::vector<std::size_t>& linenos, ReplayLoadReport& report);
 
   ReplayClock& clock_;
   std::vector<RxFrame> frames_;
