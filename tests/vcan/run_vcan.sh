@@ -59,8 +59,17 @@ trap 'rm -rf "$work"' EXIT
 } > "$work/init"
 chmod +x "$work/init"
 
+# Pinned to one CPU (VSE_UML_CPU, default the last this process may use; "all" leaves it free):
+# user-mode Linux runs its kernel and every process it hosts as host processes that wake one
+# another through ptrace on each system call, and a wake-up across CPUs is slow on a virtual
+# machine. On this project's 2-CPU VMs, pinned, a system call took 16-19 us instead of
+# 73-90 us, and 200 cansend runs 3.0-3.7 s instead of 7-28 s.
+cpu=${VSE_UML_CPU:-$(sed -n 's/^Cpus_allowed_list:.*[-,	 ]//p' /proc/self/status)}
+pin=()
+if [ "$cpu" != all ] && command -v taskset >/dev/null; then pin=(taskset -c "$cpu"); fi
+
 umid="vse$$"
-"$uml" mem=384M umid="$umid" uml_dir="$work" root=/dev/root rootfstype=hostfs rootflags=/ rw \
+"${pin[@]}" "$uml" mem=384M umid="$umid" uml_dir="$work" root=/dev/root rootfstype=hostfs rootflags=/ rw \
   con=null con0=null,fd:2 init="$work/init" < /dev/null > "$work/console" 2>&1 || true
 
 cat "$work/output" 2>/dev/null || true

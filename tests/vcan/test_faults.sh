@@ -2,13 +2,14 @@
 # Issue 4 point 5: the IMU goes silent for 1 s (the status must show it stale within 3 cycles,
 # partial updates while it is gone, and full updates again after); then vcan0 is set down and
 # up during the run, and then removed and created again. The firmware must survive, report
-# (dropped sends, reopens) and resume sending. No timing is asserted beyond counting the
-# firmware's own cycles in the recorded bus traffic.
+# (dropped sends, reopens) and resume sending. No timing is asserted beyond the gap's length
+# and the firmware's own cycles in the recorded bus traffic; each cycle is judged on the frames
+# it was given, so a slow user-mode Linux (the firmware then counts missed deadlines) cannot
+# fail it, where one did when the shares of full and partial updates were fixed.
 BUILD=$1
 source "$(dirname "$0")/common.sh"
 
-candump -D -L vcan0 > "$WORK/bus.log" &
-PIDS+=($!)
+start_recorder "$WORK/bus.log" 0:0
 "$FIRMWARE" --interface vcan0 2> "$WORK/firmware.txt" &
 fw=$!
 PIDS+=($fw)
@@ -25,60 +26,59 @@ from candump_decode import frames
 by_name, by_id = dbccodec.load(sys.argv[2])
 IMU, STATUS, SPEED = by_name["VSE_IMU"].id, by_name["VSE_STATUS"].id, by_name["VSE_SPEED"].id
 IMU_FRESH, MODES = 1 << 2, {0: "full", 1: "partial", 2: "predict-only", 3: "not stepped"}
-events = []  # ("imu",) or ("status", validity, mode) in bus order
+CYCLE = 0.010  # s, the firmware's period and the IMU's DBC cycle
+# The firmware's cycles, each as its status frame with what reached the bus since the cycle
+# before (from candump's times). User-mode Linux delays processes by tens of ms at times, the
+# feeder and the firmware both (the firmware counts its missed deadlines), so each cycle is
+# judged on what it was given, not on what a punctual feeder would have sent.
+cycles, imu_times, new_speed, new_imu = [], [], False, False
 for t, fid, data in frames(sys.argv[1]):
     if fid == IMU:
-        events.append(("imu",))
+        imu_times.append(t)
+        new_imu = True
     elif fid == SPEED:
-        events.append(("speed",))
-    elif fid == STATUS:
+        new_speed = True
+    elif fid == STATUS and imu_times:
         s = dbccodec.decode(by_id[fid], data)
-        events.append(("status", int(s["Validity"]), int(s["UpdateMode"])))
-# The longest run of status frames with no IMU frame between them, after the first IMU frame
-# and before the last: the gap.
-first_imu = next(i for i, e in enumerate(events) if e[0] == "imu")
-last_imu = max(i for i, e in enumerate(events) if e[0] == "imu")
-best, run, start = (0, 0), 0, 0
-for i, e in enumerate(events[:last_imu]):
-    if i < first_imu:
-        continue
-    if e[0] == "imu":
-        run = 0
-        start = i + 1
-    elif e[0] == "status":
-        run += 1
-        if run > best[0]:
-            best = (run, start)
-n, first = best
-end = first
-while n > 0:
-    end += 1
-    n -= events[end - 1][0] == "status"
-gap = [e for e in events[first:end] if e[0] == "status"]
-n = len(gap)
-# The silence starts where the first missing IMU frame was due: the feeder sends steering,
-# speed, IMU each 10 ms, so at the first speed frame after the last IMU frame. Count the
-# firmware's cycles (status frames) from there until one says the IMU is stale.
-silent = next(i for i in range(first, end) if events[i][0] == "speed")
-cycles_to_stale = next((k + 1 for k, e in enumerate(
-    e for e in events[silent:end] if e[0] == "status") if not e[1] & IMU_FRESH), None)
-# Modes during the gap (after it is detected) and after it. A cycle fuses only samples that
-# are new since the last step, so under scheduling jitter some cycles see no new speed (or
-# IMU) frame: predict-only (or partial) cycles are expected, full updates during the gap not.
-def share(rows, mode):
-    return sum(1 for e in rows if MODES[e[2]] == mode) / max(len(rows), 1)
-during = gap[5:]
-after = [e for e in events[end:] if e[0] == "status"][5:60]
-print(f"IMU gap: {n} cycles without an IMU frame; IMU flagged stale in cycle {cycles_to_stale} "
-      f"of the silence; during it: partial {share(during, 'partial'):.0%}, full "
-      f"{share(during, 'full'):.0%}; after it: full {share(after, 'full'):.0%}, IMU fresh in "
-      f"{sum(1 for e in after if e[1] & IMU_FRESH)}/{len(after)} cycles")
-# User-mode Linux delays processes by tens of ms at times (the firmware counts the missed
-# deadlines), so the shares are loose; the IMU is never fused during the gap, whatever the timing.
-fresh_after = sum(1 for e in after if e[1] & IMU_FRESH) / max(len(after), 1)
-ok = (50 <= n <= 150 and cycles_to_stale is not None and cycles_to_stale <= 3
-      and share(during, "full") == 0 and share(during, "partial") >= 0.5
-      and after and fresh_after >= 0.8 and share(after, "full") >= 0.5)
+        cycles.append(dict(t=t, imu_age=t - imu_times[-1], new_speed=new_speed, new_imu=new_imu,
+                           fresh=bool(int(s["Validity"]) & IMU_FRESH),
+                           mode=MODES[int(s["UpdateMode"])]))
+        new_speed = new_imu = False
+# The gap: the longest time without an IMU frame. The feeder keeps to the wall clock (a late
+# feeder skips periods rather than bursting), so it lasts the 1 s asked for, plus jitter.
+gap_s, k = max((b - a, k) for k, (a, b) in enumerate(zip(imu_times, imu_times[1:])))
+gap = [c for c in cycles if imu_times[k] < c["t"] < imu_times[k + 1]]
+end = cycles.index(gap[-1]) + 1
+# Stale within 3 cycles. The firmware's cycles keep to a 10 ms grid (a late one skips the
+# deadlines it missed), so the fourth status frame after the last IMU frame is at least 30 ms
+# after the cycle that read it, past the 25 ms stale limit, even if that frame reached the
+# firmware only in the first.
+late = gap[3:]
+cycles_to_stale = next((k + 1 for k, c in enumerate(gap) if not c["fresh"]), None)
+# During it: never a full update, and a partial one wherever a speed frame came in. After it:
+# the IMU fresh again wherever an IMU frame came within 2 cycles, and a full update wherever
+# both came in. "Wherever" allows for one race: a frame logged just before a status frame may
+# have reached the firmware after its cycle read the bus (it is then fused in the next).
+def share(rows, test):
+    return sum(1 for c in rows if test(c)) / len(rows) if rows else float("nan")
+with_speed = [c for c in late if c["new_speed"]]
+after = cycles[end + 5:end + 60]
+recent_imu = [c for c in after if c["imu_age"] <= 2 * CYCLE]
+with_both = [c for c in after if c["new_speed"] and c["new_imu"]]
+partial = share(with_speed, lambda c: c["mode"] == "partial")
+fresh_after = share(recent_imu, lambda c: c["fresh"])
+full_after = share(with_both, lambda c: c["mode"] == "full")
+print(f"IMU gap: {gap_s:.3f} s, {len(gap)} cycles, IMU flagged stale in cycle {cycles_to_stale}; "
+      f"in the {len(late)} after the third: IMU fresh in "
+      f"{sum(c['fresh'] for c in late)}, full updates {sum(c['mode'] == 'full' for c in late)}, "
+      f"partial in {partial:.0%} of the {len(with_speed)} with a speed frame; after it: IMU "
+      f"fresh in {fresh_after:.0%} of the {len(recent_imu)} cycles with a recent IMU frame, "
+      f"full in {full_after:.0%} of the {len(with_both)} with both")
+ok = (0.95 <= gap_s <= 1.5 and len(late) >= 10
+      and not any(c["fresh"] or c["mode"] == "full" for c in late)
+      and len(with_speed) >= 5 and partial >= 0.5
+      and len(recent_imu) >= 10 and fresh_after >= 0.9 and len(with_both) >= 10
+      and full_after >= 0.5)
 sys.exit(0 if ok else 1)
 PYEOF
 check "IMU silence: stale within 3 cycles, partial updates, full updates after" test "$rc" -eq 0

@@ -93,13 +93,29 @@ def cmd_frame(args):
     return 0
 
 
+PERIOD = 0.01  # s, the sensors' and the firmware's period
+
+
+def next_period(start):
+    """The start of the next period on the wall clock. A late sender skips the periods it missed,
+    as a car's sensor would (and as the firmware does), rather than catching up in a burst: a
+    burst would squeeze a second of the feeder's time (an IMU gap, say) into a few
+    milliseconds of the firmware's."""
+    return start + (math.floor((time.monotonic() - start) / PERIOD) + 1) * PERIOD
+
+
+def sleep_until(when):
+    delay = when - time.monotonic()
+    if delay > 0:
+        time.sleep(delay)
+
+
 def cmd_feed(args):
     sensors = Sensors(args.speed, args.yaw_rate)
     bus = open_bus(args.interface)
     start = time.monotonic()
-    k = 0
     while True:
-        t = k * 0.01
+        t = time.monotonic() - start
         if t >= args.duration:
             break
         gap = args.imu_gap is not None and args.imu_gap[0] <= t < args.imu_gap[1]
@@ -109,10 +125,7 @@ def cmd_feed(args):
                 bus = open_bus(args.interface)
             except Exception:  # the interface is gone for now; try again next period
                 pass
-        k += 1
-        delay = start + k * 0.01 - time.monotonic()
-        if delay > 0:
-            time.sleep(delay)
+        sleep_until(next_period(start))
     bus.shutdown()
     return 0
 
@@ -124,17 +137,28 @@ def cmd_client(args):
     received = {name: [] for name in ("VSE_VELOCITY", "VSE_YAW_FORCE", "VSE_SIGMA",
                                       "VSE_STATUS", "VSE_DIAG")}
     bad_crc = 0
+    periods = 0
+    busy = {"send": 0.0, "recv": 0.0, "decode": 0.0}
     start = time.monotonic()
-    k = 0
     while time.monotonic() - start < args.duration:
+        t0 = time.monotonic()
         send_all(bus, sensors.frames())
-        k += 1
-        deadline = start + k * 0.01
-        while True:
-            timeout = deadline - time.monotonic()
-            if timeout <= 0:
-                break
-            m = bus.recv(timeout=timeout)
+        t1 = time.monotonic()
+        busy["send"] += t1 - t0
+        periods += 1
+        deadline = next_period(start)
+        # Read until the next period; when already late, what is queued, up to two cycles of
+        # the firmware's output, then send again. A client that read only while it had time to
+        # spare once read nothing in 3 s under a slow user-mode Linux, and one that read until
+        # the queue was empty never sent again.
+        budget = 12
+        while budget > 0:
+            t0 = time.monotonic()
+            if t0 >= deadline:
+                budget -= 1
+            m = bus.recv(timeout=max(deadline - t0, 0.0))
+            t1 = time.monotonic()
+            busy["recv"] += t1 - t0
             if m is None:
                 break
             msg = BY_ID.get(m.arbitration_id)
@@ -144,6 +168,10 @@ def cmd_client(args):
                 bad_crc += 1
                 continue
             received[msg.name].append(dbccodec.decode(msg, m.data))
+            busy["decode"] += time.monotonic() - t1
+    elapsed = time.monotonic() - start
+    print(f"     sent in {periods} of {math.ceil(elapsed / PERIOD)} periods (the others skipped, "
+          f"late); time spent: " + ", ".join(f"{k} {v:.2f} s" for k, v in busy.items()))
     bus.shutdown()
 
     failures = []
