@@ -119,4 +119,19 @@ TEST_F(ReplayLoad, KeepsTheNeighboursOfADamagedFrameAndNamesALaterGapsLine) {
   EXPECT_EQ(error.rfind(path + ":4: 55 h after", 0), 0u) << error;
 }
 
+// A line longer than the loader's buffer is one malformed line, not several pieces, and the
+// lines after it keep their numbers.
+TEST_F(ReplayLoad, CountsAnOverlongLineOnceAndKeepsTheLineNumbers) {
+  // Read in 511-byte pieces, it counted as three malformed lines and moved line 4 to line 6.
+  std::string overlong = "(1000.005) vcan0 101#00 ";
+  while (overlong.size() < 1500) overlong += "(1000.006) vcan0 102#00 ";
+  EXPECT_FALSE(load("overlong.log", "(1000.000) vcan0 101#00\n" + overlong + "\n" +
+                                        "(1000.010) vcan0 101#00\n"
+                                        "(200000.000) vcan0 101#00\n"  // line 4: 55 h later
+                                        "(200000.010) vcan0 101#00\n"));
+  EXPECT_EQ(report.malformed_lines, 1u);
+  EXPECT_EQ(report.first_bad_line, 2u);
+  EXPECT_EQ(error.rfind(path + ":4: 55 h after", 0), 0u) << error;
+}
+
 }  // namespace

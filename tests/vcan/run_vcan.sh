@@ -7,8 +7,9 @@
 # and runs COMMAND directly. Otherwise (this project's CI and dev machines: CONFIG_CAN is not
 # set, NOTES section 9) it boots Debian's user-mode Linux (/usr/bin/linux.uml) with the host's
 # filesystem as root, loads can, can-raw, can-dev and vcan, creates vcan0, runs COMMAND in the
-# same working directory and environment (PATH, VSE_*), and powers off. Syscalls there are about
-# 100x slower than native: the tests make no timing assertions.
+# same working directory and environment (PATH, VSE_*), and powers off. A system call there
+# takes 16-19 us pinned to one CPU (below), 0.2 us natively: the tests make no timing
+# assertions.
 set -euo pipefail
 
 if [ $# -eq 0 ]; then

@@ -11,8 +11,7 @@ source "$(dirname "$0")/common.sh"
 
 speed() { cansend vcan0 "$($CLIENT frame VSE_SPEED "$@")"; sleep 0.05; }
 
-candump -L vcan0,200:700 > "$WORK/out.log" &
-PIDS+=($!)
+start_recorder "$WORK/out.log" 200:700
 "$FIRMWARE" --interface vcan0 --all-ids 2> "$WORK/firmware.txt" &
 fw=$!
 PIDS+=($fw)

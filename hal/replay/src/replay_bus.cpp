@@ -22,8 +22,17 @@ bool ReplayBus::open(const std::string& path, const std::string& interface,
   std::vector<std::size_t> linenos;  // of each frame, for the report
   while (std::fgets(line, sizeof line, f) != nullptr) {
     ++lineno;
+    // Longer than any candump line (a CAN FD one is under 200 characters): one malformed line,
+    // its rest skipped, so that its pieces are not parsed as lines and later lines keep their
+    // numbers.
+    const std::size_t length = std::strlen(line);
+    const bool too_long = length == sizeof line - 1 && line[length - 1] != '\n';
+    if (too_long) {
+      for (int c = std::fgetc(f); c != EOF && c != '\n'; c = std::fgetc(f)) {
+      }
+    }
     CandumpRecord r;
-    const CandumpParse p = parseCandumpLine(line, r);
+    const CandumpParse p = too_long ? CandumpParse::kMalformed : parseCandumpLine(line, r);
     if (p == CandumpParse::kBlank) continue;
     if (p != CandumpParse::kOk) {
       ++report.malformed_lines;
