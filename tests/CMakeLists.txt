@@ -30,6 +30,7 @@ add_executable(vse_unit_tests
   input_noise_test.cpp
   stiffness_uncertainty_test.cpp
   metrics_test.cpp
+  log_sampling_test.cpp
   structured_test.cpp)
 target_include_directories(vse_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common)
 target_link_libraries(vse_unit_tests PRIVATE vse_estimator vse_tools_common GTest::gtest_main vse_warnings)
@@ -65,7 +66,7 @@ set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: vse-est
 add_test(NAME cli_irregular_log_is_named
   COMMAND ${estimate} ${CMAKE_CURRENT_SOURCE_DIR}/data/gap.csv --output /dev/null --quiet)
 set_tests_properties(cli_irregular_log_is_named PROPERTIES
-  PASS_REGULAR_EXPRESSION "warning: rows 30 and 31 are 5.01 s apart, but the filter steps 0.112041 s a row")
+  PASS_REGULAR_EXPRESSION "1 gap in the log stepped through with 500 predict-only steps, the inputs held \\(the longest: rows 30 and 31, 5.01 s apart\\)")
 add_test(NAME cli_unknown_option COMMAND ${estimate} --frobnicate)
 set_tests_properties(cli_unknown_option PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_filter COMMAND ${estimate} --filter kalman ${CMAKE_CURRENT_SOURCE_DIR}/data/example_sine.csv)

@@ -3,7 +3,10 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -35,23 +38,74 @@ inline double meanPeriod(const SensorLog& log) {
   return (log.rows.back().t - log.rows.front().t) / static_cast<double>(log.rows.size() - 1);
 }
 
-// The log's largest departure from a step of dt between two consecutive rows: the filters step
-// once a row at dt, so a log whose rows are not about dt apart (a gap in the recording, a damaged
-// time, another rate) is estimated on the wrong clock. `row` is the 0-based row after the
-// interval; ratio 1 for a log whose intervals are all dt.
-struct SamplingDeparture {
-  double ratio = 1.0;     // the interval over dt, or dt over it if that is larger
-  double interval = 0.0;  // s
-  std::size_t row = 0;
+// Median interval between consecutive rows, s (0 if it has fewer than two rows).
+inline double medianPeriod(const SensorLog& log) {
+  if (log.rows.size() < 2) return 0.0;
+  std::vector<double> intervals;
+  intervals.reserve(log.rows.size() - 1);
+  for (std::size_t k = 1; k < log.rows.size(); ++k) {
+    intervals.push_back(log.rows[k].t - log.rows[k - 1].t);
+  }
+  const auto mid = intervals.begin() + static_cast<std::ptrdiff_t>(intervals.size() / 2);
+  std::nth_element(intervals.begin(), mid, intervals.end());
+  return *mid;
+}
+
+// Predict-only steps taken before a row that comes 1.5 steps or more after the one before it
+// (rows the logger dropped): one for each step missed, with the previous row's inputs and no
+// measurement, so that the filter's clock stays the log's, as the firmware's periodic loop keeps
+// stepping when frames stop. At most kMaxGapFillSteps: a longer gap is a pause in the
+// recording, not a dropped sample, and the filter's clock then falls behind the log's.
+inline constexpr std::size_t kMaxGapFillSteps = 1000;
+inline std::size_t gapFillSteps(double interval, double dt) {
+  const double missed = std::round(interval / dt) - 1.0;
+  if (!(missed >= 1.0)) return 0;
+  return missed >= static_cast<double>(kMaxGapFillSteps) ? kMaxGapFillSteps
+                                                         : static_cast<std::size_t>(missed);
+}
+
+// How a log's rows depart from a step of dt. `row`s are 0-based, of the row after the interval.
+struct SamplingReport {
+  std::size_t gaps = 0;        // intervals stepped through with predict-only steps
+  std::size_t fill_steps = 0;  // all of them
+  double longest_gap = 0.0;    // s
+  std::size_t longest_gap_row = 0;
+  std::size_t cut_short = 0;  // gaps longer than kMaxGapFillSteps allow
+  std::size_t first_cut_short_row = 0;
+  std::size_t close = 0;  // intervals under dt / 1.5: the filter still steps once a row at dt
+  double closest = 0.0;   // s
+  std::size_t closest_row = 0;
 };
-inline SamplingDeparture largestSamplingDeparture(const SensorLog& log, double dt) {
-  SamplingDeparture worst;
+inline SamplingReport samplingReport(const SensorLog& log, double dt) {
+  SamplingReport r;
   for (std::size_t k = 1; k < log.rows.size(); ++k) {
     const double interval = log.rows[k].t - log.rows[k - 1].t;
-    const double ratio = interval > dt ? interval / dt : dt / interval;
-    if (ratio > worst.ratio) worst = {ratio, interval, k};
+    const std::size_t fill = gapFillSteps(interval, dt);
+    if (fill > 0) {
+      ++r.gaps;
+      r.fill_steps += fill;
+      if (interval > r.longest_gap) {
+        r.longest_gap = interval;
+        r.longest_gap_row = k;
+      }
+      if (std::round(interval / dt) - 1.0 > static_cast<double>(fill) && r.cut_short++ == 0) {
+        r.first_cut_short_row = k;
+      }
+    }
+    if (interval * 1.5 < dt && (r.close++ == 0 || interval < r.closest)) {
+      r.closest = interval;
+      r.closest_row = k;
+    }
   }
-  return worst;
+  return r;
+}
+
+// The step period vse-estimate takes from a log: its mean interval, or its median interval if an
+// interval is 1.5 mean intervals or more (dropped rows, which the filter steps through, would
+// lengthen the mean; a regular log keeps the mean, to the bit).
+inline double inferredPeriod(const SensorLog& log) {
+  const double mean = meanPeriod(log);
+  return mean > 0.0 && samplingReport(log, mean).gaps > 0 ? medianPeriod(log) : mean;
 }
 
 // The configured x0 with Vx replaced by the log's first Vx sample, if it has one.
@@ -76,7 +130,15 @@ std::vector<EstimateRow> runFilter(const SensorLog& log, const estimator::Filter
   Filter filter(config);
   std::vector<EstimateRow> out;
   out.reserve(log.rows.size());
-  for (const SensorRow& row : log.rows) {
+  for (std::size_t k = 0; k < log.rows.size(); ++k) {
+    const SensorRow& row = log.rows[k];
+    if (k > 0) {
+      const SensorRow& before = log.rows[k - 1];
+      const typename Filter::Input held(static_cast<T>(before.delta), static_cast<T>(before.ax));
+      for (std::size_t n = gapFillSteps(row.t - before.t, config.dt); n > 0; --n) {
+        filter.step(held, typename Filter::Measurement{});
+      }
+    }
     const typename Filter::Input u(static_cast<T>(row.delta), static_cast<T>(row.ax));
     typename Filter::Measurement y;
     for (int i = 0; i < 3; ++i) y.value(i) = static_cast<T>(row.meas[i]);

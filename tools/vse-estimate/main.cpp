@@ -64,8 +64,10 @@ Options:
   --preset default|paper tunables (default: default; paper = Prakash & Dheer's x0, Q0, R0, UKF
                      weights, adapting both, exact inputs)
   --vehicle FILE     vehicle description (key = value; default: the paper's car)
-  --dt SECONDS       step period, one step a row (default: the log's mean sample period; a
-                     warning names two rows much further apart or closer than that)
+  --dt SECONDS       step period (default: the log's mean sample period, or its median one
+                     if rows are missing). A row 1.5 steps or more after the one before it is
+                     preceded by predict-only steps, the inputs held, up to 1000 (a warning
+                     names a longer gap, and rows closer than a step)
   --noise-columns    append the Q and R diagonals to every row (what the adaptation did)
   --quiet            no summary on standard error
   --help             this text
@@ -196,9 +198,9 @@ void writeEstimates(std::FILE* out, const std::vector<vse::tools::EstimateRow>& 
 
 void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
                   const vse::tools::SensorLog& log, double dt,
-                  const std::vector<vse::tools::EstimateRow>& rows) {
+                  const std::vector<vse::tools::EstimateRow>& rows, std::size_t gap_steps) {
   long fused[3] = {0, 0, 0}, rejected[3] = {0, 0, 0};
-  long predict_only = 0;
+  long predict_only = static_cast<long>(gap_steps);
   std::uint32_t resets = rows.empty() ? 0 : rows.back().reset_count;
   double max_nis = 0.0, sum_nis = 0.0;
   long nis_count = 0;
@@ -243,6 +245,33 @@ void printSummary(const Options& o, const vse::estimator::FilterConfig& config,
   }
 }
 
+// Gaps are stepped through (run_estimator.hpp); what the filter cannot follow is a warning. Rows
+// are numbered from 1, the header not counted.
+void reportSampling(const vse::tools::SamplingReport& r, double dt) {
+  if (r.gaps > 0) {
+    std::fprintf(stderr,
+                 "vse-estimate: %zu gap%s in the log stepped through with %zu predict-only steps, "
+                 "the inputs held (the longest: rows %zu and %zu, %.6g s apart)\n",
+                 r.gaps, r.gaps == 1 ? "" : "s", r.fill_steps, r.longest_gap_row,
+                 r.longest_gap_row + 1, r.longest_gap);
+  }
+  if (r.cut_short > 0) {
+    std::fprintf(stderr,
+                 "vse-estimate: warning: %zu gap%s longer than %zu steps of %.6g s, the first "
+                 "before row %zu: stepped through that far only, so the filter's clock is behind "
+                 "the log's from there (split the log at the gap)\n",
+                 r.cut_short, r.cut_short == 1 ? "" : "s", vse::tools::kMaxGapFillSteps, dt,
+                 r.first_cut_short_row + 1);
+  }
+  if (r.close > 0) {
+    std::fprintf(stderr,
+                 "vse-estimate: warning: %zu interval%s under the step of %.6g s (the shortest: "
+                 "rows %zu and %zu, %.6g s apart), where the filter still steps once a row: "
+                 "resample the log, or give --dt\n",
+                 r.close, r.close == 1 ? "" : "s", dt, r.closest_row, r.closest_row + 1, r.closest);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -266,18 +295,12 @@ int main(int argc, char** argv) {
     return fail(where + (perr.line ? ":" + std::to_string(perr.line) : "") + ": " + perr.message);
   }
   if (log.rows.empty()) return fail("the log has a header but no rows");
-  const double dt = o.dt > 0.0 ? o.dt : vse::tools::meanPeriod(log);
+  const double dt = o.dt > 0.0 ? o.dt : vse::tools::inferredPeriod(log);
   if (!(dt > 0.0)) return fail("cannot infer the step period from one row: give --dt");
   config.dt = dt;
   config = vse::tools::withInitialSpeed(config, log);
-  // Jitter of a few per cent is a logger's; a factor of 1.5 is another clock.
-  const vse::tools::SamplingDeparture worst = vse::tools::largestSamplingDeparture(log, dt);
-  if (worst.ratio > 1.5) {
-    std::fprintf(stderr,
-                 "vse-estimate: warning: rows %zu and %zu are %.6g s apart, but the filter steps "
-                 "%.6g s a row: resample the log, or give --dt\n",
-                 worst.row, worst.row + 1, worst.interval, dt);
-  }
+  const vse::tools::SamplingReport sampling = vse::tools::samplingReport(log, dt);
+  reportSampling(sampling, dt);
 
   const auto rows = vse::tools::runTechnique(o.technique, o.single_precision, log, config);
 
@@ -288,6 +311,6 @@ int main(int argc, char** argv) {
   }
   writeEstimates(out, rows, o.single_precision, o.noise_columns);
   if (out != stdout && std::fclose(out) != 0) return fail("error writing '" + o.output + "'");
-  if (!o.quiet) printSummary(o, config, log, dt, rows);
+  if (!o.quiet) printSummary(o, config, log, dt, rows, sampling.fill_steps);
   return 0;
 }
