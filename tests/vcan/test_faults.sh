@@ -5,7 +5,7 @@
 # (dropped sends, reopens) and resume sending. No timing is asserted beyond the gap's length
 # and the firmware's own cycles in the recorded bus traffic; each cycle is judged on the frames
 # it was given, so a slow user-mode Linux (the firmware then counts missed deadlines) cannot
-# fail it, where one did when the shares of full and partial updates were fixed.
+# fail it, as one did while the test expected set shares of full and partial updates.
 BUILD=$1
 source "$(dirname "$0")/common.sh"
 

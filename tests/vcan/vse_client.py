@@ -138,13 +138,13 @@ def cmd_client(args):
                                       "VSE_STATUS", "VSE_DIAG")}
     bad_crc = 0
     periods = 0
-    busy = {"send": 0.0, "recv": 0.0, "decode": 0.0}
+    busy = {"sending": 0.0, "receiving or waiting": 0.0, "decoding": 0.0}
     start = time.monotonic()
     while time.monotonic() - start < args.duration:
         t0 = time.monotonic()
         send_all(bus, sensors.frames())
         t1 = time.monotonic()
-        busy["send"] += t1 - t0
+        busy["sending"] += t1 - t0
         periods += 1
         deadline = next_period(start)
         # Read until the next period; when already late, what is queued, up to two cycles of
@@ -158,7 +158,7 @@ def cmd_client(args):
                 budget -= 1
             m = bus.recv(timeout=max(deadline - t0, 0.0))
             t1 = time.monotonic()
-            busy["recv"] += t1 - t0
+            busy["receiving or waiting"] += t1 - t0
             if m is None:
                 break
             msg = BY_ID.get(m.arbitration_id)
@@ -168,7 +168,7 @@ def cmd_client(args):
                 bad_crc += 1
                 continue
             received[msg.name].append(dbccodec.decode(msg, m.data))
-            busy["decode"] += time.monotonic() - t1
+            busy["decoding"] += time.monotonic() - t1
     elapsed = time.monotonic() - start
     print(f"     sent in {periods} of {math.ceil(elapsed / PERIOD)} periods (the others skipped, "
           f"late); time spent: " + ", ".join(f"{k} {v:.2f} s" for k, v in busy.items()))
