@@ -5,26 +5,12 @@
 
 #include <cstring>
 
+#include "example_log.hpp"
 #include "run_estimator.hpp"
-#include "sensor_log.hpp"
-
-#ifndef VSE_TEST_DATA_DIR
-#error "VSE_TEST_DATA_DIR must point at tests/data"
-#endif
 
 namespace {
 
 using namespace vse;
-
-tools::SensorLog exampleLog() {
-  std::string text, error;
-  EXPECT_TRUE(tools::readText(std::string(VSE_TEST_DATA_DIR) + "/example_sine.csv", text, error))
-      << error;
-  tools::SensorLog log;
-  tools::ParseError perr;
-  EXPECT_TRUE(tools::parseSensorLog(text, log, perr)) << perr.message;
-  return log;
-}
 
 estimator::FilterConfig configFor(const tools::SensorLog& log) {
   estimator::FilterConfig c = estimator::defaultConfig();
@@ -45,7 +31,7 @@ bool bitIdentical(const std::vector<tools::EstimateRow>& a,
 }
 
 TEST(Determinism, TwoRunsAreBitIdenticalForEveryTechnique) {
-  const tools::SensorLog log = exampleLog();
+  const tools::SensorLog log = test::exampleLog();
   const estimator::FilterConfig c = configFor(log);
   for (const estimator::Technique t : estimator::kAllTechniques) {
     for (bool single : {false, true}) {
@@ -66,7 +52,7 @@ TEST(Determinism, TwoRunsAreBitIdenticalForEveryTechnique) {
 // the figure. (Until session 7 the MLP-RAEKF's Q had such a switch too, full candidate to
 // diagonal: 6.9e-4 rad and 1.5e-2 rad/s here.)
 TEST(FloatBuild, StaysFiniteAndCloseToDouble) {
-  const tools::SensorLog log = exampleLog();
+  const tools::SensorLog log = test::exampleLog();
   const estimator::FilterConfig c = configFor(log);
   for (const estimator::Technique t : estimator::kAllTechniques) {
     const auto d = tools::runTechnique(t, false, log, c);

@@ -5,26 +5,12 @@
 
 #include <cstring>
 
+#include "example_log.hpp"
 #include "run_estimator.hpp"
-#include "sensor_log.hpp"
-
-#ifndef VSE_TEST_DATA_DIR
-#error "VSE_TEST_DATA_DIR must point at tests/data"
-#endif
 
 namespace {
 
 using namespace vse;
-
-tools::SensorLog exampleLog() {
-  std::string text, error;
-  EXPECT_TRUE(tools::readText(std::string(VSE_TEST_DATA_DIR) + "/example_sine.csv", text, error))
-      << error;
-  tools::SensorLog log;
-  tools::ParseError perr;
-  EXPECT_TRUE(tools::parseSensorLog(text, log, perr)) << perr.message;
-  return log;
-}
 
 std::vector<tools::EstimateRow> run(const tools::SensorLog& log, double dt,
                                     estimator::Technique t = {}) {
@@ -41,7 +27,7 @@ bool sameBits(const tools::EstimateRow& a, const tools::EstimateRow& b) {
 // Dropping a row is the same, to the bit, as keeping it with its inputs held from the row
 // before and no measurement: the fill step is the step the firmware's loop takes then.
 TEST(LogSampling, ADroppedRowIsAPredictOnlyStepWithTheInputsHeld) {
-  const tools::SensorLog full = exampleLog();
+  const tools::SensorLog full = test::exampleLog();
   const double dt = tools::meanPeriod(full);
   tools::SensorLog held = full, dropped;
   for (std::size_t k = 0; k < full.rows.size(); ++k) {
@@ -77,7 +63,7 @@ TEST(LogSampling, ADroppedRowIsAPredictOnlyStepWithTheInputsHeld) {
 // The period inferred: the mean, to the bit, for a regular log (the golden files rest on it);
 // the median where rows are missing, which would otherwise lengthen the step by a ninth.
 TEST(LogSampling, TheStepPeriodIsTheMedianIntervalWhereRowsAreMissing) {
-  const tools::SensorLog full = exampleLog();
+  const tools::SensorLog full = test::exampleLog();
   EXPECT_EQ(tools::inferredPeriod(full), tools::meanPeriod(full));
   tools::SensorLog dropped;
   for (std::size_t k = 0; k < full.rows.size(); ++k) {
@@ -90,7 +76,7 @@ TEST(LogSampling, TheStepPeriodIsTheMedianIntervalWhereRowsAreMissing) {
 // A pause far longer than a dropped sample is stepped through only kMaxGapFillSteps far, and
 // reported: a damaged time of 1e9 s does not run the filter through 1e11 steps.
 TEST(LogSampling, ALongPauseIsSteppedThroughOnlySoFarAndReported) {
-  tools::SensorLog log = exampleLog();
+  tools::SensorLog log = test::exampleLog();
   log.rows.resize(60);
   for (std::size_t k = 30; k < log.rows.size(); ++k) log.rows[k].t += 1e9;
   const double dt = tools::inferredPeriod(log);
@@ -109,7 +95,7 @@ TEST(LogSampling, ALongPauseIsSteppedThroughOnlySoFarAndReported) {
 // Rows closer than a step are counted (the filter still steps once a row); each interval is
 // judged on its own, so a row 1 ms after another is not a gap before the next.
 TEST(LogSampling, RowsCloserThanAStepAreCounted) {
-  tools::SensorLog log = exampleLog();
+  tools::SensorLog log = test::exampleLog();
   log.rows.resize(50);
   tools::SensorRow extra = log.rows[19];
   extra.t += 0.001;

@@ -7,9 +7,9 @@
 
 #include <cmath>
 
+#include "example_log.hpp"
 #include "metrics.hpp"
 #include "run_estimator.hpp"
-#include "sensor_log.hpp"
 #include "vse/estimator/techniques.hpp"
 
 namespace {
@@ -17,11 +17,8 @@ namespace {
 using namespace vse;
 
 TEST(Presets, DefaultBeatsThePapersTunablesOnTheExampleLog) {
-  std::string text, error;
-  ASSERT_TRUE(tools::readText(std::string(VSE_TEST_DATA_DIR) + "/example_sine.csv", text, error));
-  tools::SensorLog log;
-  tools::ParseError perr;
-  ASSERT_TRUE(tools::parseSensorLog(text, log, perr));
+  const tools::SensorLog log = test::exampleLog();
+  ASSERT_FALSE(log.rows.empty());
   for (auto filter : {estimator::FilterKind::kEkf, estimator::FilterKind::kUkf}) {
     const estimator::Technique t{filter, estimator::AdaptKind::kNone};
     estimator::FilterConfig paper = estimator::paperConfig(), sane = estimator::defaultConfig();
