@@ -57,8 +57,12 @@ inline double medianPeriod(const SensorLog& log) {
 // stepping when frames stop. At most kMaxGapFillSteps: a longer gap is a pause in the
 // recording, not a dropped sample, and the filter's clock then falls behind the log's.
 inline constexpr std::size_t kMaxGapFillSteps = 1000;
+// Steps the log missed before a row `interval` after the one before it (0 or less: none).
+inline double missedSteps(double interval, double dt) {
+  return std::round(interval / dt) - 1.0;
+}
 inline std::size_t gapFillSteps(double interval, double dt) {
-  const double missed = std::round(interval / dt) - 1.0;
+  const double missed = missedSteps(interval, dt);
   if (!(missed >= 1.0)) return 0;
   return missed >= static_cast<double>(kMaxGapFillSteps) ? kMaxGapFillSteps
                                                          : static_cast<std::size_t>(missed);
@@ -88,7 +92,7 @@ inline SamplingReport samplingReport(const SensorLog& log, double dt) {
         r.longest_gap = interval;
         r.longest_gap_row = k;
       }
-      if (std::round(interval / dt) - 1.0 > static_cast<double>(fill) && r.cut_short++ == 0) {
+      if (missedSteps(interval, dt) > static_cast<double>(fill) && r.cut_short++ == 0) {
         r.first_cut_short_row = k;
       }
     }
