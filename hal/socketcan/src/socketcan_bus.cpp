@@ -4,6 +4,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
+#include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
@@ -20,6 +21,13 @@ std::int64_t clockNs(clockid_t id) {
   timespec ts{};
   clock_gettime(id, &ts);
   return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
+}
+
+timespec toTimespec(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  return ts;
 }
 
 constexpr std::int64_t kReopenIntervalNs = 100'000'000;  // retry a removed interface at 10 Hz
@@ -206,6 +214,28 @@ std::size_t SocketCanBus::receive(std::span<RxFrame> out) {
     ++n;
   }
   return n;
+}
+
+bool SocketCanBus::waitForFrame(std::int64_t deadline_ns) {
+  if (fd_ < 0) {
+    // Nothing to wait on until receive() reopens the interface.
+    const timespec until =
+        toTimespec(deadline_ns < next_reopen_ns_ ? deadline_ns : next_reopen_ns_);
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &until, nullptr);  // a signal ends it early
+    return false;
+  }
+  const std::int64_t wait_ns = deadline_ns - clockNs(CLOCK_MONOTONIC);
+  pollfd p{fd_, POLLIN, 0};
+  const timespec timeout = toTimespec(wait_ns > 0 ? wait_ns : 0);
+  if (::ppoll(&p, 1, &timeout, nullptr) <= 0) return false;  // the deadline, or a signal (EINTR)
+  if ((p.revents & POLLERR) != 0 && (p.revents & POLLIN) == 0) {
+    // Taking the error clears it; left pending, it would end every wait at once.
+    int err = 0;
+    socklen_t length = sizeof err;
+    if (getsockopt(fd_, SOL_SOCKET, SO_ERROR, &err, &length) == 0 && err != 0) onError(err);
+    return false;
+  }
+  return (p.revents & POLLIN) != 0;
 }
 
 SendResult SocketCanBus::send(const CanFrame& f) {

@@ -44,6 +44,15 @@ concept CanBus = requires(B bus, const B cbus, std::span<RxFrame> out, const Can
   { cbus.endOfInput() } -> std::same_as<bool>;
 };
 
+// Optional: a bus that can block until a frame is pending, so that a loop stepping on a frame
+// wakes when it arrives rather than at its next poll. `deadline` is absolute, ns, on the clock the
+// bus stamps frames with (the loop's clock); the wait also ends early on a signal or an error. True
+// when something is pending to receive.
+template <typename B>
+concept WaitableBus = CanBus<B> && requires(B bus, std::int64_t deadline) {
+  { bus.waitForFrame(deadline) } -> std::same_as<bool>;
+};
+
 template <typename C>
 concept Clock = requires(C clock, std::int64_t t) {
   { clock.now() } -> std::same_as<std::int64_t>;  // monotonic, ns

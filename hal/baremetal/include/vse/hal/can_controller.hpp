@@ -1,7 +1,8 @@
 // Bare-metal CAN: what an integrator implements for their chip's CAN controller, and the
 // adapter that turns it into the firmware's CanBus. The controller's driver (registers, mailbox
-// or FIFO, interrupt) stays the integrator's; the loop only polls it, so it needs no RTOS and no
-// heap. See docs/targets.md, "Bringing up a new board".
+// or FIFO, interrupt) stays the integrator's; the loop polls it, so it needs no RTOS and no heap,
+// unless the driver can also sleep until a frame arrives (waitForFrame, below). See
+// docs/targets.md, "Bringing up a new board".
 #pragma once
 
 #include <concepts>
@@ -25,6 +26,14 @@ concept CanController = requires(C c, const C cc, CanFrame& f, std::int64_t& t,
   { cc.status() } -> std::same_as<BusStatus>;
 };
 
+// Optional: a driver that can sleep until its receive interrupt or an absolute deadline on the
+// loop's clock (WFI with a timer compare, an RTOS event with a timeout), so that the IMU-stepped
+// loop waits on it instead of polling. True when a frame is pending.
+template <typename C>
+concept WaitingController = CanController<C> && requires(C c, std::int64_t deadline_ns) {
+  { c.waitForFrame(deadline_ns) } -> std::same_as<bool>;
+};
+
 // The firmware's CanBus over a polled controller.
 template <CanController Controller>
 class ControllerBus {
@@ -45,6 +54,10 @@ class ControllerBus {
     BusStatus s = controller_.status();
     s.tx_dropped += tx_dropped_;
     return s;
+  }
+  // Only where the driver can wait (WaitingController): the bus is then a WaitableBus.
+  bool waitForFrame(std::int64_t deadline_ns) requires WaitingController<Controller> {
+    return controller_.waitForFrame(deadline_ns);
   }
   // A controller on a live bus never ends; a recorded one (the demonstration) does.
   bool endOfInput() const {

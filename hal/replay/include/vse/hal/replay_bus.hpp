@@ -73,6 +73,13 @@ class ReplayBus {
     return n;
   }
   SendResult send(const CanFrame& f);
+  // The clock jumps to the next frame's time, or to the deadline if that comes first: a loop that
+  // steps on a frame's arrival sends at the frame's time, as it would live, waiting on the bus.
+  bool waitForFrame(std::int64_t deadline_ns) {
+    const bool pending = next_ < frames_.size() && frames_[next_].timestamp_ns <= deadline_ns;
+    clock_.sleepUntil(pending ? frames_[next_].timestamp_ns : deadline_ns);
+    return pending;
+  }
   BusStatus status() const { return {}; }
   bool endOfInput() const { return next_ >= frames_.size(); }
   // Time of the next frame to deliver (the last frame's time at the end).
@@ -91,7 +98,7 @@ class ReplayBus {
   std::string out_interface_ = "vcan0";
 };
 
-static_assert(CanBus<ReplayBus>);
+static_assert(WaitableBus<ReplayBus>);
 static_assert(Clock<ReplayClock>);
 
 }  // namespace vse::hal

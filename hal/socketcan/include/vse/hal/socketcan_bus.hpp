@@ -3,7 +3,8 @@
 // and the kernel's receive-overflow count. An interface that goes down keeps its socket (reads
 // and sends fail with ENETDOWN until it is up again); one that is removed (ENODEV) is closed and
 // reopened once it exists again. A send the queue refuses (ENOBUFS) is dropped and counted,
-// never retried. Non-blocking throughout: the loop never waits on the bus.
+// never retried. Receive and send never block; waitForFrame blocks until a frame is pending, for
+// the loop that steps on a frame's arrival.
 //
 // The receive queue asks for kReceiveQueueBytes (Linux's default, 208 KiB, held 278 classic
 // frames in user-mode Linux, 0.9 s of the firmware's inputs; 1 MiB held 2,731), so that a loop
@@ -39,6 +40,11 @@ class SocketCanBus {
 
   std::size_t receive(std::span<RxFrame> out);
   SendResult send(const CanFrame& f);
+  // Blocks until a frame is pending, `deadline_ns` (CLOCK_MONOTONIC) passes or a signal arrives
+  // (ppoll). A socket error (the link going down, the interface removed) ends the wait and is
+  // taken as receive would take it. While the interface is absent it sleeps until the deadline or
+  // the next reopen attempt, whichever comes first.
+  bool waitForFrame(std::int64_t deadline_ns);
   BusStatus status() const { return status_; }
   bool endOfInput() const { return false; }
   // The receive queue the kernel granted, bytes (0 before open).
@@ -60,6 +66,6 @@ class SocketCanBus {
   std::int64_t next_reopen_ns_ = 0;
 };
 
-static_assert(CanBus<SocketCanBus>);
+static_assert(WaitableBus<SocketCanBus>);
 
 }  // namespace vse::hal
