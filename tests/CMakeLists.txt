@@ -167,11 +167,11 @@ add_executable(vse_firmware_tests can_codec_test.cpp candump_test.cpp firmware_l
                                   firmware_fuzz_test.cpp input_decoder_test.cpp
                                   sensor_offsets_test.cpp profile_test.cpp rav4_data_test.cpp
                                   compiled_profile_test.cpp text_input_fuzz_test.cpp
-                                  replay_bus_test.cpp)
+                                  replay_bus_test.cpp output_encoder_test.cpp controller_bus_test.cpp)
 target_include_directories(vse_firmware_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tools/common
                                                       ${PROJECT_SOURCE_DIR}/firmware/profiles)
 target_compile_definitions(vse_firmware_tests PRIVATE VSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vse_firmware_tests PRIVATE vse_app vse_profile vse_hal_memory vse_hal_replay
+target_link_libraries(vse_firmware_tests PRIVATE vse_app vse_profile vse_hal_memory vse_hal_replay vse_hal_baremetal
                                                  vse_tools_common GTest::gtest_main vse_warnings)
 gtest_discover_tests(vse_firmware_tests DISCOVERY_TIMEOUT 60)
 
@@ -192,13 +192,16 @@ set_tests_properties(profile2cpp_names_the_profiles_mistake PROPERTIES
   PASS_REGULAR_EXPRESSION "vse-profile2cpp: .*bad_vehicle.txt")
 
 # The firmware's golden output: the committed 8 s double lane change (vse-sim --maneuver dlc
-# --seed 1 --duration 8 --candump) replayed in both step modes.
-foreach(mode IN ITEMS imu period)
+# --seed 1 --duration 8 --candump) replayed in each step mode. The IMU-or-timeout mode's is the
+# per-IMU-frame mode's, byte for byte: the log's IMU is never late, so no deadline passes, and
+# the replay's clock stamps the frames alike.
+foreach(mode IN ITEMS imu period imu-or-timeout)
+  string(REPLACE "imu-or-timeout" "imu" reference ${mode})
   add_test(NAME golden_firmware_${mode}
     COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${VSE_EMULATOR}"
       -DPROGRAM=$<TARGET_FILE:vse-firmware> -DINPUT_OPTION=--replay
       -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.candump
-      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.firmware_${mode}.golden.candump
+      -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/dlc_8s.firmware_${reference}.golden.candump
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/dlc_8s.firmware_${mode}.candump
       -DARGS=--step-on\ ${mode}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_golden.cmake)
@@ -218,6 +221,7 @@ function(firmware_rejects name args expect)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/golden/expect_failure.cmake)
 endfunction()
 firmware_rejects(bad_technique "--technique KALMAN" "unknown technique 'KALMAN'")
+firmware_rejects(bad_step_on "--step-on frame" "--step-on must be period, imu or imu-or-timeout")
 firmware_rejects(bad_adapt_noise "--adapt-noise all" "--adapt-noise must be")
 foreach(bad IN ITEMS 0.1 -1,0.1 nan,0.1)
   firmware_rejects(bad_input_noise_${bad} "--input-noise ${bad}" "--input-noise must be")
@@ -333,6 +337,11 @@ if(VSE_VCAN_TESTS AND NOT CMAKE_CROSSCOMPILING)
     # IMU go stale in the 4th cycle instead of the 3rd).
     set_tests_properties(vcan_${name} PROPERTIES LABELS vcan TIMEOUT 300 PROCESSORS 2)
   endforeach()
+  # The same faults with the firmware stepping on the IMU, and on its timeout while it is silent.
+  add_test(NAME vcan_faults_imu_or_timeout
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
+      ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_faults.sh ${PROJECT_BINARY_DIR} imu-or-timeout)
+  set_tests_properties(vcan_faults_imu_or_timeout PROPERTIES LABELS vcan TIMEOUT 300 PROCESSORS 2)
 endif()
 
 # vse-bench: its modes run, a timed loop that allocates reports an error (and the dynamic-size

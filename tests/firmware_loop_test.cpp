@@ -1,12 +1,16 @@
 // The firmware loop on the in-memory bus and a manual clock: estimates on the bus, staleness,
 // partial and predict-only updates, input hold and invalidation, rejected frames by reason,
-// deadline misses without catch-up bursts, bus faults, and the per-IMU-frame mode's
-// equivalence with an offline replay.
+// deadline misses without catch-up bursts, bus faults, the per-IMU-frame mode's equivalence
+// with an offline replay, and the IMU-or-timeout mode's steps, polling or waiting on the bus.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "firmware_test_support.hpp"
 #include "vse/hal/candump.hpp"
@@ -352,6 +356,215 @@ TEST(FirmwareLoopImuMode, InMemoryAndReplayGiveIdenticalOutputs) {
     for (int b = 0; b < 8; ++b)
       ASSERT_EQ(live_out.frames[i].data[b], offline_frames[i].data[b]) << i;
   }
+}
+
+// A bus that delivers each frame once the clock has reached its time, as a live bus does, and
+// records when each output frame was sent. With kCanWait it also waits, as SocketCAN does: the
+// clock runs to the next frame's arrival or to the deadline, whichever comes first, and the
+// deadlines it was given are recorded.
+template <bool kCanWait>
+struct BasicScheduledBus {
+  ManualClock& clock;
+  std::vector<vse::hal::RxFrame> schedule;  // in time order
+  std::size_t next = 0;
+  std::vector<std::pair<std::int64_t, vse::hal::CanFrame>> sent = {};
+  std::vector<std::int64_t> waits = {};
+
+  bool waitForFrame(std::int64_t deadline) requires kCanWait {
+    waits.push_back(deadline);
+    const bool pending = next < schedule.size() && schedule[next].timestamp_ns <= deadline;
+    clock.sleepUntil(pending ? schedule[next].timestamp_ns : deadline);
+    return pending;
+  }
+
+  std::size_t receive(std::span<vse::hal::RxFrame> out) {
+    std::size_t n = 0;
+    while (n < out.size() && next < schedule.size() && schedule[next].timestamp_ns <= clock.now())
+      out[n++] = schedule[next++];
+    return n;
+  }
+  vse::hal::SendResult send(const vse::hal::CanFrame& f) {
+    sent.emplace_back(clock.now(), f);
+    return vse::hal::SendResult::kSent;
+  }
+  vse::hal::BusStatus status() const { return {}; }
+  bool endOfInput() const { return next >= schedule.size(); }
+  // The UpdateMode of every status frame, and the times of the steps (one status frame each).
+  std::vector<UpdateMode> modes() const {
+    std::vector<UpdateMode> m;
+    for (const auto& [t, f] : sent) {
+      if (f.id == p::kVseStatus.id) {
+        const auto v = vse::can::decode(f.data, p::kVseStatus.signal(p::vse_status::kUpdateMode));
+        m.push_back(static_cast<UpdateMode>(static_cast<int>(v.value)));
+      }
+    }
+    return m;
+  }
+  std::vector<std::int64_t> stepTimes() const {
+    std::vector<std::int64_t> times;
+    for (const auto& [t, f] : sent) {
+      if (f.id == p::kVseStatus.id) times.push_back(t);
+    }
+    return times;
+  }
+};
+using ScheduledBus = BasicScheduledBus<false>;
+using WaitingScheduledBus = BasicScheduledBus<true>;
+static_assert(vse::hal::CanBus<ScheduledBus> && !vse::hal::WaitableBus<ScheduledBus>);
+static_assert(vse::hal::WaitableBus<WaitingScheduledBus>);
+
+// The steady turn's frames for `cycles` IMU cycles from 1 s, cycle k shifted by jitter(k) (ns):
+// steering, then speed 0.3 ms later, then the IMU 0.6 ms later, unless imu(k) is false.
+template <typename Jitter, typename Imu>
+std::vector<vse::hal::RxFrame> turnSchedule(int cycles, Jitter jitter, Imu imu) {
+  vse::test::SteadyTurn car;
+  MemoryBus<4096> source;
+  for (int k = 0; k < cycles; ++k)
+    car.send(source, 1'000 * kMs + k * 10 * kMs + jitter(k), true, imu(k), true);
+  std::vector<vse::hal::RxFrame> frames(4096);
+  frames.resize(source.receive(frames));
+  std::stable_sort(frames.begin(), frames.end(),
+                   [](const auto& a, const auto& b) { return a.timestamp_ns < b.timestamp_ns; });
+  return frames;
+}
+
+struct TimedRun {
+  vse::app::FrameCounters counters;
+  std::vector<UpdateMode> modes;
+  std::vector<std::int64_t> step_times;
+  std::vector<std::int64_t> waits;  // the deadlines a waiting bus was given
+};
+template <typename TestBus = ScheduledBus>
+TimedRun runScheduled(StepTrigger trigger, std::vector<vse::hal::RxFrame> schedule,
+                      std::int64_t start_ns = 995 * kMs) {
+  ManualClock clock{start_ns};
+  TestBus bus{clock, std::move(schedule)};
+  LoopConfig config;
+  config.trigger = trigger;
+  FirmwareLoop<TestBus, ManualClock, vse::estimator::MlpRaekf<double>> loop(
+      bus, clock, config, vse::estimator::defaultConfig(), kMlpRaekf);
+  loop.run([] { return false; });
+  return {loop.counters(), bus.modes(), bus.stepTimes(), bus.waits};
+}
+
+std::size_t countMode(const std::vector<UpdateMode>& modes, UpdateMode m) {
+  return static_cast<std::size_t>(std::count(modes.begin(), modes.end(), m));
+}
+
+// With the frames jittering by up to 2 ms around their cycle, the IMU-or-timeout mode steps once
+// for each IMU frame, within a poll period (1 ms) of its arrival, with every measurement new: a
+// full update every time, whatever the loop's phase. The periodic loop, at some phases, sees no
+// new IMU frame in some cycles and two in others.
+TEST(FirmwareLoopImuOrTimeout, StepsOnEachImuFrameAsItArrives) {
+  const auto jitter = [](int k) { return ((k * 37) % 9 - 4) * kMs / 2; };
+  const auto schedule = turnSchedule(300, jitter, [](int) { return true; });
+  std::size_t periodic_not_full = 0;
+  for (std::int64_t phase = 0; phase < 10 * kMs; phase += kMs) {
+    const TimedRun run = runScheduled(StepTrigger::kImuFrameOrTimeout, schedule, 990 * kMs + phase);
+    EXPECT_EQ(run.counters.steps, 300u) << phase;
+    EXPECT_EQ(run.counters.late_triggers, 0u) << phase;
+    EXPECT_EQ(run.counters.timeout_steps, 0u) << phase;
+    EXPECT_EQ(run.counters.missed_deadlines, 0u) << phase;
+    EXPECT_EQ(countMode(run.modes, UpdateMode::kFull), 300u) << phase;
+    ASSERT_EQ(run.step_times.size(), 300u) << phase;
+    std::size_t imu = 0;
+    for (const vse::hal::RxFrame& r : schedule) {
+      if (r.frame.id != p::kVseImu.id) continue;
+      const std::int64_t delay = run.step_times[imu++] - r.timestamp_ns;
+      EXPECT_GE(delay, 0);
+      EXPECT_LT(delay, 1 * kMs);
+    }
+    const TimedRun periodic = runScheduled(StepTrigger::kPeriodic, schedule, 990 * kMs + phase);
+    periodic_not_full += periodic.modes.size() - countMode(periodic.modes, UpdateMode::kFull);
+  }
+  EXPECT_GT(periodic_not_full, 100u);
+}
+
+// On a bus that can wait, the loop wakes as each frame arrives: every step is sent at its IMU
+// frame's receive time, and the loop waits once per arrival, not once per poll.
+TEST(FirmwareLoopImuOrTimeout, OnABusThatCanWaitEachStepIsSentAsItsImuFrameArrives) {
+  const auto jitter = [](int k) { return ((k * 37) % 9 - 4) * kMs / 2; };
+  const auto schedule = turnSchedule(300, jitter, [](int) { return true; });
+  for (StepTrigger trigger : {StepTrigger::kImuFrameOrTimeout, StepTrigger::kImuFrame}) {
+    const TimedRun run = runScheduled<WaitingScheduledBus>(trigger, schedule);
+    EXPECT_EQ(run.counters.steps, 300u);
+    EXPECT_EQ(countMode(run.modes, UpdateMode::kFull), 300u);
+    ASSERT_EQ(run.step_times.size(), 300u);
+    std::size_t imu = 0;
+    for (const vse::hal::RxFrame& r : schedule) {
+      if (r.frame.id != p::kVseImu.id) continue;
+      EXPECT_EQ(run.step_times[imu++], r.timestamp_ns);
+    }
+    // One wait before each of the 900 frames; polling, the loop would look 3,000 times in 3 s.
+    EXPECT_EQ(run.waits.size(), schedule.size());
+  }
+}
+
+// With nothing on the bus and no IMU deadline yet, a wait lasts LoopConfig::max_wait_ns, so that
+// the loop sees a stop request within it.
+TEST(FirmwareLoopImuOrTimeout, AWaitWithoutADeadlineEndsAfterMaxWait) {
+  const auto schedule = turnSchedule(
+      10, [](int) { return 0; }, [](int) { return true; });
+  const TimedRun run =
+      runScheduled<WaitingScheduledBus>(StepTrigger::kImuFrameOrTimeout, schedule, 500 * kMs);
+  ASSERT_GE(run.waits.size(), 6u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(run.waits[i], (600 + 100 * i) * kMs) << i;
+  EXPECT_EQ(run.counters.steps, 10u);
+}
+
+// With the IMU silent for 50 cycles, the loop steps on without it: 1.5 cycles after the last IMU
+// frame, then once a cycle, each a partial update from the speed; the IMU, back on its old phase
+// (half a cycle after those steps), triggers the steps again. One step per IMU cycle in all.
+template <typename TestBus>
+void expectStepsOnTheClockWhileTheImuIsSilent() {
+  const auto schedule = turnSchedule(
+      300, [](int) { return 0; }, [](int k) { return k < 100 || k >= 150; });
+  const TimedRun run = runScheduled<TestBus>(StepTrigger::kImuFrameOrTimeout, schedule);
+  EXPECT_EQ(run.counters.steps, 300u);
+  EXPECT_EQ(run.counters.timeout_steps, 50u);
+  EXPECT_EQ(run.counters.late_triggers, 0u);
+  ASSERT_EQ(run.modes.size(), 300u);
+  const std::int64_t last_imu = 1'000 * kMs + 99 * 10 * kMs + 600'000;
+  for (std::size_t i = 100; i < 150; ++i) {
+    EXPECT_EQ(run.modes[i], UpdateMode::kPartial) << i;
+    EXPECT_EQ(run.step_times[i],
+              last_imu + 15 * kMs + static_cast<std::int64_t>(i - 100) * 10 * kMs)
+        << i;
+  }
+  for (std::size_t i = 150; i < 300; ++i) EXPECT_EQ(run.modes[i], UpdateMode::kFull) << i;
+  EXPECT_EQ(run.step_times[150], last_imu + 510 * kMs);
+  EXPECT_EQ(run.counters.stale_events, 1u);  // the IMU, once
+}
+TEST(FirmwareLoopImuOrTimeout, StepsOnTheClockWhileTheImuIsSilent) {
+  expectStepsOnTheClockWhileTheImuIsSilent<ScheduledBus>();
+}
+// A bus that can wait is waited on up to the deadline, not past it.
+TEST(FirmwareLoopImuOrTimeout, StepsOnTheClockWhileTheImuIsSilentOnABusThatCanWait) {
+  expectStepsOnTheClockWhileTheImuIsSilent<WaitingScheduledBus>();
+}
+
+// One cycle's frames 6 ms late: the deadline steps the cycle at 5 ms (predict-only: its speed
+// frame is late too), and the IMU frame, 1 ms after that, is latched, not stepped, and counted;
+// the next cycle's IMU frame steps on time, a full update. 8 ms late, the IMU frame comes 3 ms
+// after the deadline's step, past the quarter cycle, and steps: the filter then takes one step
+// too many (the rule cannot tell it from an IMU that has moved its phase).
+TEST(FirmwareLoopImuOrTimeout, ALateImuFrameIsLatchedNotStepped) {
+  const auto late_by = [](std::int64_t late) {
+    return turnSchedule(
+        200, [late](int k) { return k == 100 ? late : 0; }, [](int) { return true; });
+  };
+  const TimedRun six = runScheduled(StepTrigger::kImuFrameOrTimeout, late_by(6 * kMs));
+  EXPECT_EQ(six.counters.late_triggers, 1u);
+  EXPECT_EQ(six.counters.timeout_steps, 1u);
+  EXPECT_EQ(six.counters.steps, 200u);
+  ASSERT_EQ(six.modes.size(), 200u);
+  EXPECT_EQ(six.modes[100], UpdateMode::kPredictOnly);
+  EXPECT_EQ(six.modes[101], UpdateMode::kFull);
+
+  const TimedRun eight = runScheduled(StepTrigger::kImuFrameOrTimeout, late_by(8 * kMs));
+  EXPECT_EQ(eight.counters.late_triggers, 0u);
+  EXPECT_EQ(eight.counters.timeout_steps, 1u);
+  EXPECT_EQ(eight.counters.steps, 201u);
 }
 
 }  // namespace

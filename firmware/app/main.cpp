@@ -41,8 +41,11 @@ Options:
   --output FILE        with --replay: where the output frames go, candump format
                        (default: standard output)
   --period MS          loop period in milliseconds (default: 10)
-  --step-on period|imu step once per period (default), or once per accepted IMU frame, on a
-                       clock counted in IMU frames (a replay is then exactly reproducible)
+  --step-on period|imu|imu-or-timeout  step once per period (default); or once per
+                       accepted IMU frame, on a clock counted in IMU frames (a replay is then
+                       exactly reproducible, but the loop stops stepping if the IMU stops); or
+                       once per accepted IMU frame as it arrives, and once per IMU cycle while
+                       the IMU is more than half a cycle late (for a car: aligned to the IMU)
   --technique NAME     EKF, CM-RAEKF, MLP-RAEKF, UKF, CM-RAUKF or MLP-RAUKF (default: MLP-RAEKF)
   --adapt-noise both|q|r  what the CM and MLP techniques adapt (default: q, Q with R held at
                        its data-sheet R0; both: Q and R, the paper's form; r: R with Q held)
@@ -164,8 +167,10 @@ int parseArgs(int argc, char** argv, Options& o) {
           o.trigger = vse::app::StepTrigger::kPeriodic;
         } else if (v == "imu") {
           o.trigger = vse::app::StepTrigger::kImuFrame;
+        } else if (v == "imu-or-timeout") {
+          o.trigger = vse::app::StepTrigger::kImuFrameOrTimeout;
         } else {
-          return fail("--step-on must be period or imu, not '" + v + "'");
+          return fail("--step-on must be period, imu or imu-or-timeout, not '" + v + "'");
         }
       } else if (a == "--technique") {
         if (!parseTechnique(v, o.technique)) {
@@ -222,11 +227,12 @@ void printCounters(const Loop& loop, const vse::hal::BusStatus& bus) {
     std::fprintf(stderr, " rejected_%s=%u", vse::app::kRejectReasonNames[r], c.rejected[r]);
   }
   std::fprintf(stderr,
-               " lost=%u stale_events=%u steps=%u missed_deadlines=%u skipped_cycles=%u sent=%u "
-               "send_dropped=%u rx_overflow=%u bus_errors=%u bus_reopens=%u balanced=%s\n",
-               c.lost, c.stale_events, c.steps, c.missed_deadlines, c.skipped_cycles, c.sent,
-               c.send_dropped, bus.rx_overflow, bus.bus_errors, bus.reopens,
-               c.balanced() ? "yes" : "no");
+               " lost=%u stale_events=%u steps=%u missed_deadlines=%u skipped_cycles=%u "
+               "timeout_steps=%u late_triggers=%u sent=%u send_dropped=%u rx_overflow=%u "
+               "bus_errors=%u bus_reopens=%u balanced=%s\n",
+               c.lost, c.stale_events, c.steps, c.missed_deadlines, c.skipped_cycles,
+               c.timeout_steps, c.late_triggers, c.sent, c.send_dropped, bus.rx_overflow,
+               bus.bus_errors, bus.reopens, c.balanced() ? "yes" : "no");
   const vse::app::FusionStatistics& f = loop.statistics();
   const auto& e = loop.last();
   std::fprintf(stderr,
@@ -292,7 +298,7 @@ int main(int argc, char** argv) {
   loop_config.period_ns = static_cast<std::int64_t>(o.period_ms * 1e6);
   loop_config.trigger = o.trigger;
   // The filter's step is the loop period, or the IMU's cycle time when it steps per IMU frame.
-  filter_config.dt = o.trigger == vse::app::StepTrigger::kImuFrame
+  filter_config.dt = o.trigger != vse::app::StepTrigger::kPeriodic
                          ? protocol.triggerCycleMs() * 1e-3
                          : o.period_ms * 1e-3;
 

@@ -6,11 +6,15 @@
 # and the firmware's own cycles in the recorded bus traffic; each cycle is judged on the frames
 # it was given, so a slow user-mode Linux (the firmware then counts missed deadlines) cannot
 # fail it, as one did while the test expected set shares of full and partial updates.
+#
+#   test_faults.sh BUILD [STEP_ON]   STEP_ON: the firmware's --step-on (default period); with
+#                                    imu-or-timeout the steps in the IMU's silence are the timeout's
 BUILD=$1
+STEP_ON=${2:-period}
 source "$(dirname "$0")/common.sh"
 
 start_recorder "$WORK/bus.log" 0:0
-"$FIRMWARE" --interface vcan0 2> "$WORK/firmware.txt" &
+"$FIRMWARE" --interface vcan0 --step-on "$STEP_ON" 2> "$WORK/firmware.txt" &
 fw=$!
 PIDS+=($fw)
 sleep 0.5

@@ -2,7 +2,9 @@
 # Issue 4 point 2: canplayer replays a simulated double lane change onto vcan0 while
 # vse-firmware runs on it (one step per IMU frame) and candump records the bus. The estimate
 # frames on the bus must equal, bit for bit, those of the offline replay of the same log; the
-# sideslip decoded from the bus is compared with the simulation's truth.
+# sideslip decoded from the bus is compared with the simulation's truth, and the time from each
+# IMU frame to its estimate on the bus is reported (not judged: user-mode Linux's timing is the
+# host's).
 BUILD=$1
 source "$(dirname "$0")/common.sh"
 
@@ -11,7 +13,7 @@ source "$(dirname "$0")/common.sh"
 
 # A 1 MiB receive queue, and time to drain it before candump is stopped: on a slow host,
 # user-mode Linux once ran candump late enough to lose 7 of 6,003 estimate frames.
-start_recorder "$WORK/live.log" 200:700
+start_recorder "$WORK/live.log" 200:700,101:7FF
 "$FIRMWARE" --interface vcan0 --step-on imu 2> "$WORK/firmware.txt" &
 fw=$!
 PIDS+=($fw)
@@ -50,4 +52,22 @@ print(f"beta RMSE from the bus against the simulation's truth: {rmse:.3e} rad ov
 sys.exit(0 if n > 1900 and rmse < 2e-3 else 1)
 PYEOF
 check "beta RMSE computed from the bus" test "$rc" -eq 0
+
+# The firmware waits on the socket (SocketCanBus::waitForFrame), so it steps as the IMU frame
+# arrives; polling every millisecond, it took 0.56-0.94 ms at the median (docs/firmware.md).
+$PY - "$WORK/live.log" <<'PYEOF'
+import statistics, sys
+imu, latency = None, []
+for line in open(sys.argv[1]):
+    stamp, _, frame = line.split()
+    if frame.startswith("101#"):
+        imu = float(stamp[1:-1])
+    elif frame.startswith("200#") and imu is not None:
+        latency.append((float(stamp[1:-1]) - imu) * 1e6)
+        imu = None
+latency.sort()
+print(f"IMU frame to VSE_VELOCITY on the bus: median {statistics.median(latency):.0f} us, "
+      f"95th percentile {latency[int(0.95 * len(latency))]:.0f} us, max {latency[-1]:.0f} us "
+      f"({len(latency)} frames)")
+PYEOF
 finish

@@ -3,7 +3,7 @@
 // in-memory bus. Each cycle: drain the receive queue; check and decode each frame; latch the
 // latest samples; step the estimator with the measurements that are new (a partial update when
 // some sensors are stale, predict-only when all are); encode and send the outputs. No heap, no
-// exceptions, no waiting on the bus.
+// exceptions; the loop waits on the bus only where it steps on a frame's arrival.
 //
 // Time rules (all documented in docs/firmware.md):
 // - A message is stale when no frame of it has been accepted for stale_cycles x its DBC cycle
@@ -12,6 +12,8 @@
 //   is marked invalid (the filter keeps predicting, so it recovers when the input returns).
 // - A cycle that ends after the next deadline is a missed deadline; the loop resynchronises to
 //   the next deadline in the future instead of running a burst of catch-up steps.
+// - Stepping on the IMU with a timeout (StepTrigger::kImuFrameOrTimeout), the loop steps without
+//   the IMU, once a cycle, while it is more than half a cycle late (pumpWithTimeout).
 // - Yaw-rate and lateral-acceleration offsets are learned while stationary or driving straight
 //   and subtracted before the filter (vse/app/sensor_offsets.hpp).
 #pragma once
@@ -35,6 +37,8 @@ enum class StepTrigger : std::uint8_t {
   kPeriodic,  // one step per loop period, on the clock
   kImuFrame,  // one step per accepted IMU frame, on a clock counted in IMU frames: a replayed
               // log gives the same output live and offline, bit for bit
+  kImuFrameOrTimeout,  // one step per accepted IMU frame as it arrives, on the clock, and one
+                       // per IMU cycle while the IMU is more than half a cycle late
 };
 
 struct LoopConfig {
@@ -42,9 +46,13 @@ struct LoopConfig {
   StepTrigger trigger = StepTrigger::kPeriodic;
   double stale_cycles = 2.5;
   std::int64_t input_hold_ns = 200'000'000;
-  std::uint8_t e2e_max_delta = 3;          // counter jumps up to this are OK-some-lost
-  InputPlausibility plausibility;          // inputs' maximum rates (input_decoder.hpp)
-  std::int64_t poll_ns = 1'000'000;        // per-IMU-frame mode: wait when nothing is pending
+  std::uint8_t e2e_max_delta = 3;  // counter jumps up to this are OK-some-lost
+  InputPlausibility plausibility;  // inputs' maximum rates (input_decoder.hpp)
+  // Per-IMU-frame modes, when nothing is pending: a bus that can wait (hal::WaitableBus) is waited
+  // on until a frame comes, for at most max_wait_ns (a stop request is seen within it); on another
+  // bus the loop sleeps poll_ns and looks again. Either way no longer than the IMU's deadline.
+  std::int64_t poll_ns = 1'000'000;
+  std::int64_t max_wait_ns = 100'000'000;
   std::size_t max_frames_per_cycle = 256;  // bounds a cycle's work on a flooded bus
   OffsetConfig offsets;
 };
@@ -146,14 +154,45 @@ class FirmwareLoop {
     });
   }
 
+  // IMU-or-timeout mode: processes the pending frames in order, each at its receive time,
+  // stepping after each accepted IMU frame; then, if the IMU is late, steps at the deadline: 1.5
+  // IMU cycles after the last IMU-triggered step, then every cycle until the IMU is back. An IMU
+  // frame within a quarter cycle after such a step is taken as that cycle's frame, late: it is
+  // latched for the next step, not stepped (the filter would predict two cycles in one), and
+  // counted (late_triggers). Later than that it steps: an IMU back on its old phase after a
+  // silence comes half a cycle after the deadline's steps. Returns the frames processed.
+  std::size_t pumpWithTimeout() {
+    const std::int64_t cycle = trigger_cycle_ns_;
+    const std::size_t n = drain([&](const hal::RxFrame& r) {
+      const FrameVerdict v = decoder_.process(r.frame, r.timestamp_ns, counters_);
+      if (!v.accepted || !v.triggers_step) return;
+      if (timed_out_ && r.timestamp_ns - last_step_ns_ < cycle / 4) {
+        ++counters_.late_triggers;
+        return;
+      }
+      timed_out_ = false;
+      stepAt(r.timestamp_ns);
+      deadline_ns_ = r.timestamp_ns + cycle + cycle / 2;
+    });
+    const std::int64_t now = clock_.now();
+    if (deadline_armed_ && now >= deadline_ns_) {
+      timed_out_ = true;
+      ++counters_.timeout_steps;
+      stepAt(now);
+      deadline_ns_ = nextDeadline(deadline_ns_, cycle, now);
+    }
+    return n;
+  }
+
   // Runs until stop() is true, or a finite input (a replayed log) is exhausted.
   template <typename Stop>
   void run(Stop&& stop) {
-    if (config_.trigger == StepTrigger::kImuFrame) {
+    if (config_.trigger != StepTrigger::kPeriodic) {
+      const bool timeouts = config_.trigger == StepTrigger::kImuFrameOrTimeout;
       while (!stop()) {
-        const std::size_t n = pump();
+        const std::size_t n = timeouts ? pumpWithTimeout() : pump();
         if (n == 0 && bus_.endOfInput()) break;
-        if (n == 0) clock_.sleepUntil(clock_.now() + config_.poll_ns);
+        if (n == 0) waitForInput(timeouts && deadline_armed_);
       }
       return;
     }
@@ -163,14 +202,7 @@ class FirmwareLoop {
       if (stop()) break;
       const std::size_t n = cycle();
       if (n == 0 && bus_.endOfInput()) break;
-      next += config_.period_ns;
-      const std::int64_t after = clock_.now();
-      if (after >= next) {
-        ++counters_.missed_deadlines;
-        const std::int64_t behind = (after - next) / config_.period_ns + 1;
-        counters_.skipped_cycles += static_cast<std::uint32_t>(behind);
-        next += behind * config_.period_ns;
-      }
+      next = nextDeadline(next, config_.period_ns, clock_.now());
     }
   }
 
@@ -200,6 +232,37 @@ class FirmwareLoop {
       if (n < rx_.size()) break;
     }
     return total;
+  }
+
+  void waitForInput(bool deadline_armed) {
+    constexpr bool kWaitable = hal::WaitableBus<Bus>;
+    std::int64_t wake = clock_.now() + (kWaitable ? config_.max_wait_ns : config_.poll_ns);
+    if (deadline_armed && deadline_ns_ < wake) wake = deadline_ns_;
+    if constexpr (kWaitable) {
+      bus_.waitForFrame(wake);
+    } else {
+      clock_.sleepUntil(wake);
+    }
+  }
+
+  // The deadline one period after `deadline`; if `now` is already past it (the cycle ended late),
+  // the first one in the future, counting the missed deadline and the cycles passed over: the
+  // loop stays on its time grid and runs no burst of catch-up steps.
+  std::int64_t nextDeadline(std::int64_t deadline, std::int64_t period, std::int64_t now) {
+    deadline += period;
+    if (now >= deadline) {
+      ++counters_.missed_deadlines;
+      const std::int64_t behind = (now - deadline) / period + 1;
+      counters_.skipped_cycles += static_cast<std::uint32_t>(behind);
+      deadline += behind * period;
+    }
+    return deadline;
+  }
+
+  void stepAt(std::int64_t t) {
+    step(t);
+    last_step_ns_ = t;
+    deadline_armed_ = true;
   }
 
   static double cycleNs(const InputProtocol& p, Quantity q) {
@@ -365,6 +428,10 @@ class FirmwareLoop {
   std::int64_t stale_after_ns_[kMaxInputMessages] = {};
   std::int64_t trigger_cycle_ns_ = 10'000'000;
   std::int64_t virtual_now_ = 0;
+  std::int64_t last_step_ns_ = 0;  // IMU-or-timeout mode: the last step, and the next deadline
+  std::int64_t deadline_ns_ = 0;
+  bool deadline_armed_ = false;  // from the first step on
+  bool timed_out_ = false;       // the last step was the deadline's
   std::int64_t last_fused_ns_ = 0;
   T steering_ratio_;  // handwheel / road-wheel angle
   std::uint32_t used_sequence_[kQuantityCount] = {};

@@ -37,6 +37,10 @@ struct FrameCounters {
   std::uint32_t steps = 0;
   std::uint32_t missed_deadlines = 0;  // cycles that ended after the next deadline
   std::uint32_t skipped_cycles = 0;    // deadlines passed over to resynchronise
+  // The IMU-or-timeout mode's steps taken without the IMU, and IMU frames that came after their
+  // cycle's timeout step (latched, not stepped).
+  std::uint32_t timeout_steps = 0;
+  std::uint32_t late_triggers = 0;
   std::uint32_t sent = 0;
   std::uint32_t send_dropped = 0;
 

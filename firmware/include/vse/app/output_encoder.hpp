@@ -46,7 +46,7 @@ struct BasicEstimateSnapshot {
 };
 
 inline constexpr int kOutputFrames = 6;
-inline constexpr int kDiagPages = 11;
+inline constexpr int kDiagPages = 12;
 
 class OutputEncoder {
  public:
@@ -182,9 +182,12 @@ class OutputEncoder {
       case 9:
         putPage<d::kBusErrors, d::kBusReopens>(w, page_, bus.bus_errors, bus.reopens);
         break;
-      default:
+      case 10:
         putPage<d::kRejectedRate, d::kRejectedFlood>(w, page_, r(RejectReason::kRate),
                                                      r(RejectReason::kFlood));
+        break;
+      default:
+        putPage<d::kTimeoutSteps, d::kLateTriggers>(w, page_, c.timeout_steps, c.late_triggers);
         break;
     }
     finish(f, protocol::kVseDiag, w);
