@@ -337,17 +337,20 @@ TEST(TextInputFuzz, ReplayLoaderDeliversEveryFrameItLoadsWithNoGapBeyondADay) {
       continue;
     }
     ++loaded;
-    // Every frame is delivered, none more than a day after the one before it.
+    // Every frame is delivered, none more than a day after the one before it, nor more than a
+    // minute before it.
     vse::hal::RxFrame frames[8];
     std::size_t delivered = 0;
-    std::int64_t last = clock.now();
+    std::int64_t last = clock.now(), previous = clock.now();
     while (!bus.endOfInput()) {
       clock.sleepUntil(bus.nextFrameTime());
       const std::size_t n = bus.receive(frames);
       ASSERT_GT(n, 0u);
       for (std::size_t k = 0; k < n; ++k) {
         EXPECT_LE(frames[k].timestamp_ns - last, vse::hal::kReplayMaxGapNs);
+        EXPECT_GE(frames[k].timestamp_ns - previous, -vse::hal::kReplayOutlierNs);
         last = std::max(last, frames[k].timestamp_ns);
+        previous = frames[k].timestamp_ns;
       }
       delivered += n;
     }

@@ -50,10 +50,13 @@ bool ReplayBus::open(const std::string& path, const std::string& interface,
   dropOutOfSequence(linenos, report);
   for (std::size_t i = 1; i < frames_.size(); ++i) {
     const std::int64_t gap = frames_[i].timestamp_ns - frames_[i - 1].timestamp_ns;
-    if (gap > kReplayMaxGapNs) {
-      error = path + ":" + std::to_string(linenos[i]) + ": " +
-              std::to_string(gap / 3'600'000'000'000) +
-              " h after the frame before it: not one recording (split the log there)";
+    if (gap > kReplayMaxGapNs || gap < -kReplayOutlierNs) {
+      const std::string where = path + ":" + std::to_string(linenos[i]) + ": ";
+      error = gap > 0 ? where + std::to_string(gap / 3'600'000'000'000) +
+                            " h after the frame before it: not one recording (split the log there)"
+                      : where + std::to_string(-gap / 1'000'000'000) +
+                            " s before the frame before it: the log's clock went back (split the "
+                            "log there)";
       frames_.clear();
       return false;
     }
@@ -74,23 +77,41 @@ void ReplayBus::dropOutOfSequence(std::vector<std::size_t>& linenos, ReplayLoadR
   std::vector<std::size_t> kept_lines;  // linenos stays parallel to frames_
   kept.reserve(n);
   kept_lines.reserve(n);
-  // Frame i is the damaged one when it is far from its neighbours and they agree with each
-  // other (at an end: far from its one neighbour, which agrees with the next). A frame beside a
-  // damaged one is far from it too, but its other neighbour agrees with it, so it stays.
-  auto outlier = [&](std::size_t i) {
-    if (i == 0) return n > 2 && far(0, 1) && !far(1, 2);
-    if (i + 1 == n) return n > 2 && far(i, i - 1) && !far(i - 1, i - 2);
-    return far(i, i - 1) && far(i, i + 1) && !far(i - 1, i + 1);
+  auto drop = [&](std::size_t i) {
+    ++report.out_of_sequence;
+    if (report.first_out_of_sequence_line == 0) report.first_out_of_sequence_line = linenos[i];
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    if (outlier(i)) {
-      ++report.out_of_sequence;
-      if (report.first_out_of_sequence_line == 0) report.first_out_of_sequence_line = linenos[i];
+  // The first and the last frame are damaged when far from their one neighbour, which agrees
+  // with the next: a longer run at an end cannot be told from a pause in the recording.
+  const bool first_damaged = n > 2 && far(0, 1) && !far(1, 2);
+  const bool last_damaged = n > 2 && far(n - 1, n - 2) && !far(n - 2, n - 3);
+  std::size_t i = 0;
+  if (first_damaged) drop(i++);
+  const std::size_t end = last_damaged ? n - 1 : n;
+  // Between them, a run of up to kReplayDamagedRun frames far from the last frame kept is
+  // damaged when the frame after it agrees with that one again: a recording does not go back.
+  // A run the recording does not come back from is a pause (or a second recording: refused
+  // below when over a day), and is kept.
+  std::size_t last = n;  // the last frame kept (n: none yet)
+  while (i < end) {
+    std::size_t run = 0;
+    if (last < n && far(i, last)) {
+      for (std::size_t j = i + 1; j < end && j <= i + kReplayDamagedRun; ++j) {
+        if (!far(j, last)) {
+          run = j - i;
+          break;
+        }
+      }
+    }
+    if (run > 0) {
+      for (const std::size_t stop = i + run; i < stop; ++i) drop(i);
       continue;
     }
     kept.push_back(frames_[i]);
     kept_lines.push_back(linenos[i]);
+    last = i++;
   }
+  if (last_damaged) drop(n - 1);
   frames_ = std::move(kept);
   linenos = std::move(kept_lines);
 }

@@ -33,19 +33,21 @@ struct ReplayLoadReport {
   std::size_t skipped_other_interface = 0;
   std::size_t malformed_lines = 0;  // also counts CAN FD lines
   std::size_t first_bad_line = 0;   // 1-based, 0 if none
-  // Frames whose time is more than kReplayOutlierNs from both neighbours', which agree with each
-  // other (a damaged time: it would hold back every later frame, or have the loop run through
-  // the years it claims).
+  // Frames with a damaged time, skipped (kReplayOutlierNs): such a time would hold back every
+  // later frame, or have the loop run through the years it claims.
   std::size_t out_of_sequence = 0;
   std::size_t first_out_of_sequence_line = 0;
 };
 
-// A lone frame this far from both neighbours, which agree with each other (the first and the
-// last frame: from their one neighbour, which agrees with the next), is refused; a gap this long
-// between two frames that agree with their neighbours is a pause in the recording and is replayed.
+// A run of up to kReplayDamagedRun frames this far from the frame before it, after which the
+// recording comes back to that frame's time, has damaged times and is skipped (the first and
+// the last frame: one frame this far from its one neighbour, which agrees with the next). A gap
+// this long that the recording does not come back from is a pause in it and is replayed.
 inline constexpr std::int64_t kReplayOutlierNs = 60'000'000'000;
+inline constexpr std::size_t kReplayDamagedRun = 16;
 // A longer gap is refused with the whole log: a periodic loop would run a cycle for every 10 ms
-// of it. Split such a log at the gap.
+// of it. So is a step back of more than kReplayOutlierNs that is not a damaged run: the frames
+// after it would all be due at once. Split such a log there.
 inline constexpr std::int64_t kReplayMaxGapNs = 86'400'000'000'000;
 
 class ReplayBus {
@@ -53,8 +55,8 @@ class ReplayBus {
   explicit ReplayBus(ReplayClock& clock) : clock_(clock) {}
 
   // Reads the whole log (frames of `interface` only, or all if it is empty) and sets the clock
-  // to the first frame's time. False (with `error`) if the file cannot be read, or if two frames
-  // are more than kReplayMaxGapNs apart.
+  // to the first frame's time. False (with `error`) if the file cannot be read, if two frames
+  // are more than kReplayMaxGapNs apart, or if the time goes back by more than kReplayOutlierNs.
   bool open(const std::string& path, const std::string& interface, ReplayLoadReport& report,
             std::string& error);
   // Where sent frames go (candump format, stamped with the virtual clock), and the interface
