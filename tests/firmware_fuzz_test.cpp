@@ -4,8 +4,9 @@
 // counter and signals are random, some "not available"; a bus that goes off now and then). Every
 // cycle must leave the counters balanced (each received frame accepted or rejected under one
 // reason), every frame injected received, and every estimate and sigma finite; once the storm ends,
-// the estimate must come back to the car's steady turn. Under the sanitize preset this runs with
-// ASan and UBSan.
+// the estimate must come back to the car's steady turn; so too stepping on the IMU with its
+// timeout, where the storm's frames also carry times out of order. Under the sanitize preset this
+// runs with ASan and UBSan.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,6 +28,7 @@ namespace {
 using vse::app::FirmwareLoop;
 using vse::app::LoopConfig;
 using vse::app::RejectReason;
+using vse::app::StepTrigger;
 using vse::hal::CanFrame;
 using vse::hal::ManualClock;
 using vse::test::kMs;
@@ -85,12 +87,18 @@ bool allFinite(const vse::app::BasicEstimateSnapshot<T>& e) {
   return true;
 }
 
-TEST(FirmwareLoopFuzz, AStormOfBadFramesIsCountedAndNeverBreaksTheEstimate) {
+// The storm, with the loop stepping on its period (a cycle 5 ms after the car's frames), or on
+// each IMU frame and the IMU's timeout (pumped at the same times).
+void weatherTheStorm(StepTrigger trigger) {
   Bus bus;
   std::int64_t t = 1'000 * kMs;
   ManualClock clock{t};
   vse::test::SteadyTurn car;
-  Loop loop(bus, clock, LoopConfig{}, vse::estimator::defaultConfig(), kMlpRaekf);
+  LoopConfig loop_config;
+  loop_config.trigger = trigger;
+  Loop loop(bus, clock, loop_config, vse::estimator::defaultConfig(), kMlpRaekf);
+  const bool on_imu = trigger == StepTrigger::kImuFrameOrTimeout;
+  std::uint32_t cycles = 0;
   Storm storm(20261215);
   std::uint32_t injected = 0, storm_frames = 0;
   auto cycle = [&](bool storming) {
@@ -110,19 +118,30 @@ TEST(FirmwareLoopFuzz, AStormOfBadFramesIsCountedAndNeverBreaksTheEstimate) {
       bus.setState(vse::hal::BusState::kUp);
     }
     clock.sleepUntil(t + 5 * kMs);
-    loop.cycle();
+    if (on_imu) {
+      loop.pumpWithTimeout();
+    } else {
+      loop.cycle();
+    }
     bus.clearSent();
     t += 10 * kMs;
+    ++cycles;
     const auto& c = loop.counters();
     ASSERT_TRUE(c.balanced()) << "at " << t / kMs << " ms";
     ASSERT_EQ(c.received, injected) << "every injected frame is received";
     ASSERT_TRUE(allFinite(loop.last())) << "at " << t / kMs << " ms";
+    if (on_imu) {
+      // Every step is an accepted frame's or the timeout's, and the timeout steps at most once
+      // a cycle, whatever times the storm's frames carry.
+      ASSERT_LE(c.steps, c.accepted + c.timeout_steps) << "at " << t / kMs << " ms";
+      ASSERT_LE(c.timeout_steps, cycles) << "at " << t / kMs << " ms";
+    }
   };
   for (int k = 0; k < 100; ++k) cycle(false);
   constexpr int kStormCycles = 10'000;  // 100 s
   for (int k = 0; k < kStormCycles; ++k) {
     cycle(true);
-    if (HasFatalFailure()) return;
+    if (::testing::Test::HasFatalFailure()) return;
   }
   const auto& c = loop.counters();
   std::printf(
@@ -151,11 +170,23 @@ TEST(FirmwareLoopFuzz, AStormOfBadFramesIsCountedAndNeverBreaksTheEstimate) {
       << "the receivers resynchronise after the storm's frames that get through";
   for (int k = 0; k < 500; ++k) {
     cycle(false);
-    if (HasFatalFailure()) return;
+    if (::testing::Test::HasFatalFailure()) return;
   }
   EXPECT_NEAR(loop.last().vx, car.speed, 0.1);
   EXPECT_NEAR(loop.last().yaw_rate, car.yaw_rate, 5e-3);
   EXPECT_TRUE(loop.last().validity & vse::app::kValidEstimate);
+  if (on_imu) {
+    std::printf("on the IMU: %u steps, %u of them the timeout's, %u IMU frames counted late\n",
+                c.steps, c.timeout_steps, c.late_triggers);
+  }
+}
+
+TEST(FirmwareLoopFuzz, AStormOfBadFramesIsCountedAndNeverBreaksTheEstimate) {
+  weatherTheStorm(StepTrigger::kPeriodic);
+}
+
+TEST(FirmwareLoopFuzz, AStormOfBadFramesIsCountedAndNeverBreaksTheEstimateSteppingOnTheImu) {
+  weatherTheStorm(StepTrigger::kImuFrameOrTimeout);
 }
 
 // One frame of a real log, damaged: a bit flipped, the length changed, another input's id, or

@@ -567,4 +567,40 @@ TEST(FirmwareLoopImuOrTimeout, ALateImuFrameIsLatchedNotStepped) {
   EXPECT_EQ(eight.counters.steps, 201u);
 }
 
+// A loop that wakes late, after the IMU's deadline and after the next IMU frame has come (a
+// preempted process): the step the deadline owed is taken first, at the deadline, as it would
+// have been on time, and then the frame's. Until session 32 the frame's step came first and
+// moved the deadline on: the cycle without its IMU frame went without a step, and nothing
+// counted it.
+TEST(FirmwareLoopImuOrTimeout, AWakeUpAfterTheDeadlineStillTakesItsStep) {
+  // Cycle 10's IMU frame is missing; the loop, which has pumped right after each IMU frame, next
+  // looks `late` after cycle 11's IMU frame (cycle k's frames at 1 s + 10k ms + 0, 0.3, 0.6 ms).
+  const auto run = [](std::int64_t late) {
+    ManualClock clock{995 * kMs};
+    ScheduledBus bus{clock, turnSchedule(
+                                20, [](int) { return 0; }, [](int k) { return k != 10; })};
+    LoopConfig config;
+    config.trigger = StepTrigger::kImuFrameOrTimeout;
+    FirmwareLoop<ScheduledBus, ManualClock, vse::estimator::MlpRaekf<double>> loop(
+        bus, clock, config, vse::estimator::defaultConfig(), kMlpRaekf);
+    for (int k = 0; k < 20; ++k) {
+      if (k == 10) continue;
+      const std::int64_t imu_at = 1'000 * kMs + k * 10 * kMs + 600'000;
+      clock.sleepUntil(k == 11 ? imu_at + late : imu_at);
+      loop.pumpWithTimeout();
+    }
+    return std::make_pair(loop.counters(), bus.modes());
+  };
+  for (const std::int64_t late : {1 * kMs, 31 * kMs}) {  // woke in cycle 11, or in cycle 14
+    const auto [counters, modes] = run(late);
+    EXPECT_EQ(counters.steps, 20u) << "late by " << late;
+    EXPECT_EQ(counters.timeout_steps, 1u) << "late by " << late;
+    EXPECT_EQ(counters.late_triggers, 0u) << "late by " << late;
+    EXPECT_EQ(counters.missed_deadlines, 0u) << "no deadline passed with nothing to step";
+    ASSERT_EQ(modes.size(), 20u);
+    EXPECT_EQ(modes[10], UpdateMode::kPartial) << "the deadline's: cycle 10's speed, no IMU";
+    EXPECT_EQ(countMode(modes, UpdateMode::kFull), 19u);
+  }
+}
+
 }  // namespace

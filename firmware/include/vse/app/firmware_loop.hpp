@@ -160,10 +160,14 @@ class FirmwareLoop {
   // frame within a quarter cycle after such a step is taken as that cycle's frame, late: it is
   // latched for the next step, not stepped (the filter would predict two cycles in one), and
   // counted (late_triggers). Later than that it steps: an IMU back on its old phase after a
-  // silence comes half a cycle after the deadline's steps. Returns the frames processed.
+  // silence comes half a cycle after the deadline's steps. A deadline that passed before a
+  // pending frame came (the loop woke late) is stepped before that frame, at the deadline, as it
+  // would have been on time. Returns the frames processed.
   std::size_t pumpWithTimeout() {
     const std::int64_t cycle = trigger_cycle_ns_;
     const std::size_t n = drain([&](const hal::RxFrame& r) {
+      if (deadline_armed_ && r.timestamp_ns >= deadline_ns_)
+        timeoutStep(deadline_ns_, r.timestamp_ns);
       const FrameVerdict v = decoder_.process(r.frame, r.timestamp_ns, counters_);
       if (!v.accepted || !v.triggers_step) return;
       if (timed_out_ && r.timestamp_ns - last_step_ns_ < cycle / 4) {
@@ -175,12 +179,7 @@ class FirmwareLoop {
       deadline_ns_ = r.timestamp_ns + cycle + cycle / 2;
     });
     const std::int64_t now = clock_.now();
-    if (deadline_armed_ && now >= deadline_ns_) {
-      timed_out_ = true;
-      ++counters_.timeout_steps;
-      stepAt(now);
-      deadline_ns_ = nextDeadline(deadline_ns_, cycle, now);
-    }
+    if (deadline_armed_ && now >= deadline_ns_) timeoutStep(now, now);
     return n;
   }
 
@@ -257,6 +256,15 @@ class FirmwareLoop {
       deadline += behind * period;
     }
     return deadline;
+  }
+
+  // The IMU-or-timeout mode's step without the IMU, at `at`, its deadline having passed by `now`
+  // (any further deadline passed by then is counted as missed, pumpWithTimeout's late wake-up).
+  void timeoutStep(std::int64_t at, std::int64_t now) {
+    timed_out_ = true;
+    ++counters_.timeout_steps;
+    stepAt(at);
+    deadline_ns_ = nextDeadline(deadline_ns_, trigger_cycle_ns_, now);
   }
 
   void stepAt(std::int64_t t) {
