@@ -131,8 +131,8 @@ void weatherTheStorm(StepTrigger trigger) {
     ASSERT_EQ(c.received, injected) << "every injected frame is received";
     ASSERT_TRUE(allFinite(loop.last())) << "at " << t / kMs << " ms";
     if (on_imu) {
-      // Every step is an accepted frame's or the timeout's, and the timeout steps at most once
-      // a cycle, whatever times the storm's frames carry.
+      // Every step is an accepted frame's or the timeout's, and the timeout has not stepped more
+      // often than the cycles, whatever times the storm's frames carry.
       ASSERT_LE(c.steps, c.accepted + c.timeout_steps) << "at " << t / kMs << " ms";
       ASSERT_LE(c.timeout_steps, cycles) << "at " << t / kMs << " ms";
     }
