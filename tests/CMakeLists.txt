@@ -352,6 +352,12 @@ if(TARGET vse-bench)
     COMMAND ${bench} --benchmark_filter=^step/MLP-RAEKF/double$ --benchmark_min_time=0.01)
   set_tests_properties(bench_step_runs_without_allocating PROPERTIES
     PASS_REGULAR_EXPRESSION "step/MLP-RAEKF/double" FAIL_REGULAR_EXPRESSION "ERROR|heap allocation")
+  # Every loop benchmark, periodic and IMU-aligned, to the last one listed.
+  add_test(NAME bench_loops_run_without_allocating
+    COMMAND ${bench} --benchmark_filter=^loop --benchmark_min_time=0.01)
+  set_tests_properties(bench_loops_run_without_allocating PROPERTIES
+    PASS_REGULAR_EXPRESSION "loop-imu-or-timeout/MLP-RAUKF/float"
+    FAIL_REGULAR_EXPRESSION "ERROR|heap allocation")
   # Under AddressSanitizer vse-bench can count only operator new, not malloc (ASan owns malloc),
   # so the two tests that need malloc counted run in the other builds.
   if(NOT VSE_SANITIZERS)

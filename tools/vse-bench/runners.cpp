@@ -26,6 +26,9 @@ std::vector<BenchmarkDef> allBenchmarks() {
   out.push_back(makeBenchmark<ModelRunner<float>>("model/float"));
   per_technique.template operator()<LoopRunner, double>("loop", "double");
   per_technique.template operator()<LoopRunner, float>("loop", "float");
+  per_technique.template operator()<ImuOrTimeoutLoopRunner, double>("loop-imu-or-timeout",
+                                                                    "double");
+  per_technique.template operator()<ImuOrTimeoutLoopRunner, float>("loop-imu-or-timeout", "float");
   out.push_back(
       makeBenchmark<DynamicEkfRunner>("baseline/dynamic-EKF/double", Allocations::kCounted));
   // vse-bench's own test of the allocation check (tests/CMakeLists.txt), not a measurement.

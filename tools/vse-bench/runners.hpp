@@ -112,16 +112,23 @@ struct ModelRunner {
 
 // One firmware loop iteration on the in-memory bus: the three sensor frames in (decode, E2E
 // check, latch), a step, the five output frames encoded, protected and sent. The car's frames
-// are encoded before timing; the test side's queue handling (inject, take) is inside.
-template <typename Filter>
-struct LoopRunner {
+// are encoded before timing; the test side's queue handling (inject, take) is inside. The
+// periodic loop's cycle 5 ms after the frames, or (kTrigger kImuFrameOrTimeout) the IMU-aligned
+// loop's pump as the IMU frame arrives, which also checks the IMU's deadline.
+template <typename Filter, app::StepTrigger kTrigger>
+struct BasicLoopRunner {
   using Bus = hal::MemoryBus<16>;
   Bus bus;
   hal::ManualClock clock;
   app::FirmwareLoop<Bus, hal::ManualClock, Filter> loop{
-      bus, clock, app::LoopConfig{}, benchConfig(), {}};
+      bus, clock, loopConfig(), benchConfig(), {}};
+  static app::LoopConfig loopConfig() {
+    app::LoopConfig c;
+    c.trigger = kTrigger;
+    return c;
+  }
   std::vector<hal::CanFrame> frames;  // 3 per sample
-  LoopRunner() {
+  BasicLoopRunner() {
     tools::SensorFrameEncoder car;
     for (const Sample& s : samples()) {
       frames.push_back(car.steering(s.handwheel));
@@ -135,12 +142,23 @@ struct LoopRunner {
     bus.inject(frames[i], t);
     bus.inject(frames[i + 1], t + 300'000);
     bus.inject(frames[i + 2], t + 600'000);
-    clock.sleepUntil(t + 5'000'000);
-    loop.cycle();
+    if constexpr (kTrigger == app::StepTrigger::kImuFrameOrTimeout) {
+      clock.sleepUntil(t + 600'000);
+      loop.pumpWithTimeout();
+    } else {
+      clock.sleepUntil(t + 5'000'000);
+      loop.cycle();
+    }
     hal::CanFrame f;
     while (bus.takeSent(f)) benchmark::DoNotOptimize(f);
   }
 };
+
+// Aliases of one parameter, which clang 14 takes as template template arguments.
+template <typename Filter>
+using LoopRunner = BasicLoopRunner<Filter, app::StepTrigger::kPeriodic>;
+template <typename Filter>
+using ImuOrTimeoutLoopRunner = BasicLoopRunner<Filter, app::StepTrigger::kImuFrameOrTimeout>;
 
 // A runner that allocates, for vse-bench's own test that the allocation check works.
 struct AllocatingRunner {
