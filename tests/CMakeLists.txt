@@ -328,7 +328,7 @@ add_test(NAME readme_frame_table_matches_dbc
 # map its shadow memory in user-mode Linux's smaller process address space.
 option(VSE_VCAN_TESTS "Run the vcan tests (boots user-mode Linux where the kernel has no CAN)" ON)
 if(VSE_VCAN_TESTS AND NOT CMAKE_CROSSCOMPILING)
-  foreach(name IN ITEMS replay_equivalence python_client bad_input faults rav4_canplayer)
+  foreach(name IN ITEMS replay_equivalence python_client bad_input faults rav4_canplayer clock_step)
     add_test(NAME vcan_${name}
       COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
         ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_${name}.sh ${PROJECT_BINARY_DIR})
@@ -342,6 +342,8 @@ if(VSE_VCAN_TESTS AND NOT CMAKE_CROSSCOMPILING)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run_vcan.sh
       ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_faults.sh ${PROJECT_BINARY_DIR} imu-or-timeout)
   set_tests_properties(vcan_faults_imu_or_timeout PROPERTIES LABELS vcan TIMEOUT 300 PROCESSORS 2)
+  # It steps the clock, so it runs only inside user-mode Linux; elsewhere ctest reports it skipped.
+  set_tests_properties(vcan_clock_step PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # vse-bench: its modes run, a timed loop that allocates reports an error (and the dynamic-size

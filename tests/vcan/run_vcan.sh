@@ -49,7 +49,7 @@ trap 'rm -rf "$work"' EXIT
   echo 'done'
   echo 'ip link set lo up'
   echo 'ip link add dev vcan0 type vcan && ip link set up vcan0'
-  printf 'export PATH=%q HOME=%q\n' "$PATH" "${HOME:-/root}"
+  printf 'export PATH=%q HOME=%q VSE_IN_UML=1\n' "$PATH" "${HOME:-/root}"
   { env | grep -E '^VSE_[A-Z_]*=' || true; } | while IFS='=' read -r k v; do printf 'export %s=%q\n' "$k" "$v"; done
   printf 'cd %q\n' "$PWD"
   printf '%q ' "$@"

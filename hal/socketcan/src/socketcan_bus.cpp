@@ -161,7 +161,10 @@ std::size_t SocketCanBus::receive(std::span<RxFrame> out) {
     tryReopen();
     if (fd_ < 0) return 0;
   }
-  // Receive timestamps are CLOCK_REALTIME; move them onto the monotonic clock.
+  // Receive timestamps are CLOCK_REALTIME; move them onto the monotonic clock. A frame cannot
+  // have come after it is read: a stamp the mapping puts later (the realtime clock stepped back
+  // while the frame was queued, as NTP or a user may step it) is the read time instead. Left in
+  // the future, it kept its message fresh for as long as the step (vcan_clock_step).
   const std::int64_t realtime_to_monotonic = clockNs(CLOCK_MONOTONIC) - clockNs(CLOCK_REALTIME);
   std::size_t n = 0;
   while (n < out.size()) {
@@ -183,14 +186,16 @@ std::size_t SocketCanBus::receive(std::span<RxFrame> out) {
       status_.state = BusState::kUp;
     }
     RxFrame& r = out[n];
-    r.timestamp_ns = clockNs(CLOCK_MONOTONIC);
+    const std::int64_t read_ns = clockNs(CLOCK_MONOTONIC);
+    r.timestamp_ns = read_ns;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level != SOL_SOCKET) continue;
       if (c->cmsg_type == SO_TIMESTAMP) {
         timeval tv{};
         std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
-        r.timestamp_ns = std::int64_t{tv.tv_sec} * 1'000'000'000 + std::int64_t{tv.tv_usec} * 1000 +
-                         realtime_to_monotonic;
+        const std::int64_t stamp = std::int64_t{tv.tv_sec} * 1'000'000'000 +
+                                   std::int64_t{tv.tv_usec} * 1000 + realtime_to_monotonic;
+        r.timestamp_ns = stamp < read_ns ? stamp : read_ns;
       } else if (c->cmsg_type == SO_RXQ_OVFL) {
         std::uint32_t dropped = 0;
         std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);

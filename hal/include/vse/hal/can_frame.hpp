@@ -38,7 +38,9 @@ enum CanErrorClass : std::uint32_t {
 
 struct RxFrame {
   CanFrame frame;
-  std::int64_t timestamp_ns = 0;  // receive time on the bus's monotonic clock
+  // Receive time on the bus's monotonic clock (the loop's): never later than the clock's now
+  // when the frame is received, which the loop's freshness and flood rules rely on.
+  std::int64_t timestamp_ns = 0;
 };
 
 }  // namespace vse::hal

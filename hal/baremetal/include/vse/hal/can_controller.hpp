@@ -18,7 +18,8 @@ template <typename C>
 concept CanController = requires(C c, const C cc, CanFrame& f, std::int64_t& t,
                                  const CanFrame& out) {
   // Takes the oldest received frame (from the controller's FIFO or the driver's ISR ring) and
-  // its receive time in ns; false when none is pending. Never blocks.
+  // its receive time in ns on the loop's clock (no later than now); false when none is pending.
+  // Never blocks.
   { c.read(f, t) } -> std::same_as<bool>;
   // Queues a frame for transmission; false when the transmit mailboxes are full.
   { c.write(out) } -> std::same_as<bool>;
